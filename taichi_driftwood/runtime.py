@@ -1,0 +1,48 @@
+"""Taichi initialisation: once per process, by the entry point (CLI, demo, test fixture)."""
+
+from __future__ import annotations
+
+import taichi as ti
+
+ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}
+PRECISIONS = {"f32": ti.f32, "f64": ti.f64}
+
+_active: dict | None = None
+
+
+def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None, debug: bool = False) -> dict:
+    """Initialise Taichi for this process and return the settings in force.
+
+    ``precision`` sets Taichi's default float type: every real field of the package is allocated
+    with it. A second call with the same settings is a no-op; with other settings it is refused,
+    since Taichi fields already allocated would silently keep the old precision.
+    """
+    global _active
+    if arch not in ARCHS:
+        raise ValueError(f"arch = {arch!r}: allowed values are {sorted(ARCHS)}")
+    if precision not in PRECISIONS:
+        raise ValueError(f"precision = {precision!r}: allowed values are {sorted(PRECISIONS)}")
+    wanted = {"arch": arch, "precision": precision, "threads": threads, "debug": debug}
+    if _active is not None:
+        if _active != wanted:
+            raise RuntimeError(f"Taichi is already initialised with {_active}; cannot switch to {wanted} in one process")
+        return _active
+    kwargs = dict(arch=ARCHS[arch], default_fp=PRECISIONS[precision], offline_cache=True,
+                  debug=debug, log_level=ti.WARN, random_seed=0)
+    if threads is not None and arch == "cpu":
+        kwargs["cpu_max_num_threads"] = threads
+    ti.init(**kwargs)
+    _active = wanted
+    return _active
+
+
+def active() -> dict | None:
+    """The settings Taichi was initialised with, or None before :func:`init`."""
+    return _active
+
+
+def real_dtype():
+    """The float type every real field uses (Taichi's default_fp)."""
+    if _active is None:
+        raise RuntimeError("taichi_driftwood.runtime.init() must be called before fields are allocated")
+    return PRECISIONS[_active["precision"]]
