@@ -1,0 +1,9 @@
+"""Boundary-fitted curvilinear grids (generalized coordinates xi, eta), their metrics, and the bed."""
+
+from .bed import PointBar, sloping_bed
+from .generators import annulus, bend, from_centreline, perturbed, rotated, sine_meander, straight
+from .grid import Grid, GridError
+from .io import read_arrays, read_grid, write_grid
+
+__all__ = ["Grid", "GridError", "PointBar", "sloping_bed", "annulus", "bend", "from_centreline", "perturbed",
+           "rotated", "sine_meander", "straight", "read_arrays", "read_grid", "write_grid"]
