@@ -1,0 +1,124 @@
+"""Which logs are caught, and by what (the accumulation ratio of the paper's Fig. 3).
+
+Definitions (our choice; the paper gives none):
+
+- a log *rests* when its centroid speed has stayed below ``rest_speed`` [m/s] for at least
+  ``rest_time`` [s] (checked at every call of :meth:`AccumulationTracker.update`);
+- a resting log is *caught at catcher k* (a pier, or the forest) when one of its elements touches k
+  (surface gap below ``touch_gap`` [m]) or when it touches a resting log caught at k: a chain of
+  resting logs. A log that connects to several catchers belongs to the one it reaches in the fewest
+  links (ties: the lower catcher index);
+- accumulation ratio = logs caught / logs released.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+NOT_CAUGHT = -1
+
+
+@dataclass(frozen=True)
+class Catcher:
+    """A fixed obstacle that can hold logs: circles (one pier, or all the trees of a forest) or a
+    rotated rectangle (a pier); ``label`` names it in outputs ('pier 1', 'forest')."""
+
+    label: str
+    centres: np.ndarray  # (n, 2) [m]
+    radii: np.ndarray | None = None  # (n,) circles [m]
+    half_size: tuple[float, float] | None = None  # rectangle half-length (along angle), half-width [m]
+    angle_deg: float = 0.0
+
+    def gap(self, points: np.ndarray, point_radii: np.ndarray) -> np.ndarray:
+        """Surface gap [m] between each sphere (points, radii) and the nearest part of the catcher."""
+        if self.half_size is not None:
+            c, s = np.cos(np.deg2rad(self.angle_deg)), np.sin(np.deg2rad(self.angle_deg))
+            d = points - self.centres[0]
+            local = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=-1)
+            outside = np.maximum(np.abs(local) - np.asarray(self.half_size), 0.0)
+            return np.hypot(outside[:, 0], outside[:, 1]) - point_radii
+        best = np.full(len(points), np.inf)
+        lo, hi = points.min(axis=0) - 1.0, points.max(axis=0) + 1.0
+        near = np.all((self.centres + self.radii[:, None] >= lo) & (self.centres - self.radii[:, None] <= hi), axis=1)
+        for centre, radius in zip(self.centres[near], self.radii[near]):
+            best = np.minimum(best, np.hypot(*(points - centre).T) - radius - point_radii)
+        return best
+
+
+class AccumulationTracker:
+    """Rest clocks per log and the caught-by bookkeeping, updated on an output schedule."""
+
+    def __init__(self, catchers: list[Catcher], n_logs: int, rest_speed: float = 0.1,
+                 rest_time: float = 10.0, touch_gap: float = 0.05):
+        for name, value in (("rest_speed", rest_speed), ("rest_time", rest_time), ("touch_gap", touch_gap)):
+            if not value >= 0:
+                raise ValueError(f"accumulation {name} = {value}: allowed range >= 0")
+        self.catchers = list(catchers)
+        self.rest_speed, self.rest_time, self.touch_gap = rest_speed, rest_time, touch_gap
+        self.still_since = np.full(n_logs, np.nan)  # time the log last became slow [s]
+        self.caught_by = np.full(n_logs, NOT_CAUGHT, dtype=np.int32)
+        self.released = np.zeros(n_logs, dtype=bool)
+
+    @property
+    def labels(self) -> list[str]:
+        return [c.label for c in self.catchers]
+
+    def update(self, time: float, speed: np.ndarray, released: np.ndarray, element_xy: np.ndarray,
+               element_radius: np.ndarray, element_log: np.ndarray) -> np.ndarray:
+        """Refresh the rest clocks and the catch graph; returns caught_by (catcher index or -1)."""
+        self.released = np.asarray(released, dtype=bool)
+        slow = (np.asarray(speed) < self.rest_speed) & self.released
+        self.still_since = np.where(slow, np.where(np.isnan(self.still_since), time, self.still_since), np.nan)
+        resting = slow & (time - self.still_since >= self.rest_time)
+        self.caught_by[:] = NOT_CAUGHT
+        if not resting.any():
+            return self.caught_by.copy()
+        on = resting[element_log]
+        xy, rad, owner = element_xy[on], element_radius[on], element_log[on]
+        frontier = deque()
+        for k, catcher in enumerate(self.catchers):
+            touching = np.unique(owner[catcher.gap(xy, rad) < self.touch_gap])
+            for log in touching:
+                if self.caught_by[log] == NOT_CAUGHT:
+                    self.caught_by[log] = k
+                    frontier.append(log)
+        neighbours = _touching_logs(xy, rad, owner, self.touch_gap)
+        while frontier:  # breadth first: fewest links wins, ties to the lower catcher index
+            log = frontier.popleft()
+            for other in neighbours.get(log, ()):
+                if self.caught_by[other] == NOT_CAUGHT:
+                    self.caught_by[other] = self.caught_by[log]
+                    frontier.append(other)
+        return self.caught_by.copy()
+
+    def counts(self) -> np.ndarray:
+        """Logs caught at each catcher."""
+        return np.bincount(self.caught_by[self.caught_by >= 0], minlength=len(self.catchers))
+
+    def ratio(self) -> float:
+        """Accumulation ratio: caught / released (0 before any release)."""
+        n = int(self.released.sum())
+        return float((self.caught_by >= 0).sum()) / n if n else 0.0
+
+
+def _touching_logs(xy, rad, owner, gap) -> dict[int, set[int]]:
+    """Pairs of different logs whose elements touch, by binning elements in cells of the largest
+    contact distance (linear in the number of elements)."""
+    reach = 2.0 * float(rad.max()) + gap
+    keys = np.floor(xy / reach).astype(np.int64)
+    bins: dict[tuple[int, int], list[int]] = {}
+    for idx, (kx, ky) in enumerate(map(tuple, keys)):
+        bins.setdefault((kx, ky), []).append(idx)
+    pairs: dict[int, set[int]] = {}
+    for (kx, ky), members in bins.items():
+        near = [m for dx in (-1, 0, 1) for dy in (-1, 0, 1) for m in bins.get((kx + dx, ky + dy), ())]
+        a = np.asarray(members)
+        b = np.asarray(near)
+        d = np.hypot(*(xy[a][:, None, :] - xy[b][None, :, :]).transpose(2, 0, 1)) - rad[a][:, None] - rad[b][None, :]
+        ia, ib = np.nonzero((d < gap) & (owner[a][:, None] != owner[b][None, :]))
+        for la, lb in zip(owner[a][ia], owner[b][ib]):
+            pairs.setdefault(int(la), set()).add(int(lb))
+    return pairs

@@ -1,0 +1,103 @@
+"""Two-way coupling of the flow and the logs (MODEL.md section 4, Eqs. 1-2 and 16).
+
+One coupled step of length dt = n_sub * dt_dem:
+
+1. flow -> logs: every element samples the depth-averaged velocity and the depth of the flow at the
+   start of the step, interpolated at its position (locate.py);
+2. the DEM runs n_sub substeps with that velocity, each element summing its drag impulse
+   J_e = sum F_D,e dt_dem (Eq. 1);
+3. logs -> flow: the water in the stencil cells of element e loses exactly J_e, spread with the
+   interpolation weights: F_w = -sum_e w_ec J_e / (dt A_c) per unit bed area (Eq. 16, time-averaged
+   over the substeps);
+4. the flow steps dt with F_w as a momentum source.
+
+The momentum the logs gain from the water is the momentum the water loses, to round-off: the
+weights of each element sum to one and the reaction is summed in a fixed (serial) order, so the
+result is also reproducible bit for bit.
+"""
+
+
+import numpy as np
+import taichi as ti
+
+from .locate import ElementLocator
+
+
+@ti.data_oriented
+class FlowLogCoupler:
+    """Exchanges velocity (flow -> logs) and drag (logs -> flow) between a FlowSolver and a LogSystem."""
+
+    def __init__(self, grid, flow, logs, max_substeps: int = 400):
+        if max_substeps < 1:
+            raise ValueError(f"coupling max_substeps = {max_substeps}: allowed range >= 1")
+        self.flow = flow
+        self.logs = logs
+        self.max_substeps = max_substeps
+        self.dt_dem = logs.params.dt
+        self.area_cell = ti.field(float, shape=grid.shape)  # [m2]
+        self.area_cell.from_numpy(grid.area_cell)
+        self.locator = ElementLocator(grid, logs.n_elements)
+        self.locator.seed(logs.element_positions())
+        self.substeps_last = 0
+        self.lost_elements = 0
+
+    def substeps_for(self, dt_flow_max: float) -> int:
+        """DEM substeps per flow update: as many as fit in the flow's CFL step, within max_substeps."""
+        return int(max(1, min(self.max_substeps, np.floor(dt_flow_max / self.dt_dem * (1 + 1e-12)))))
+
+    def step(self, dt_flow_max: float) -> float:
+        """Advance flow and logs together by n_sub DEM substeps (<= dt_flow_max); returns dt."""
+        n_sub = self.substeps_for(dt_flow_max)
+        dt = n_sub * self.dt_dem
+        self.sample_flow_at_elements()
+        self.logs.reset_drag_impulse()
+        self.logs.advance(n_sub)
+        self.hand_reaction_to_flow(dt)
+        self.flow.step(dt)
+        self.substeps_last = n_sub
+        return dt
+
+    # ---------------------------------------------------------------- flow -> logs
+    def sample_flow_at_elements(self) -> None:
+        """Depth-averaged velocity and depth at every element (input of the drag Eq. 1)."""
+        self.locator.locate(self.logs.position, self.logs.n_elements)
+        self.lost_elements = int(self.locator.lost[None])
+        self._interpolate_flow(self.flow.h, self.flow.hu, self.flow.hv, self.flow.params.h_dry)
+
+    @ti.kernel
+    def _interpolate_flow(self, h: ti.template(), hu: ti.template(), hv: ti.template(), h_dry: float):
+        for e in range(self.logs.n_elements):
+            u = ti.Vector([0.0, 0.0])
+            depth = 0.0
+            for k in ti.static(range(4)):
+                i, j = self.locator.stencil_cell(e, k)
+                w = self.locator.weight[e][k]
+                hc = h[i, j]
+                depth += w * hc
+                if hc > h_dry:
+                    u += w * ti.Vector([hu[i, j], hv[i, j]]) / hc
+            self.logs.flow_velocity[e] = u
+            self.logs.flow_depth[e] = depth
+
+    # ---------------------------------------------------------------- logs -> flow
+    def hand_reaction_to_flow(self, dt: float) -> None:
+        """F_w of Eq. 16: the drag impulse of every element taken from its stencil cells' water."""
+        self._scatter_reaction(self.flow.log_force, dt)
+
+    @ti.kernel
+    def _scatter_reaction(self, log_force: ti.template(), dt: float):
+        for c in ti.grouped(log_force):
+            log_force[c] = ti.Vector([0.0, 0.0])
+        ti.loop_config(serialize=True)  # fixed summation order: bitwise reproducible
+        for e in range(self.logs.n_elements):
+            impulse = self.logs.drag_impulse[e]  # [N s] given by the water to element e
+            for k in ti.static(range(4)):
+                i, j = self.locator.stencil_cell(e, k)
+                log_force[i, j] -= self.locator.weight[e][k] * impulse / (dt * self.area_cell[i, j])
+
+    # ---------------------------------------------------------------- diagnostics
+    def momentum_exchange(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """(momentum the logs gained, momentum the water lost) in the last step [N s]: equal."""
+        gained = self.logs.drag_impulse.to_numpy()[: self.logs.n_elements].sum(axis=0)
+        lost = -(self.flow.log_force.to_numpy() * self.area_cell.to_numpy()[..., None]).sum(axis=(0, 1)) * dt
+        return gained, lost

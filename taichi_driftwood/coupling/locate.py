@@ -1,0 +1,143 @@
+"""Where each log element is on the curvilinear grid, and the flow there.
+
+An element's cell is found by walking from the cell it held at the previous flow step towards the
+point, across the cell edge the point lies beyond (curved cells are straight-edged quadrilaterals,
+so the four edge tests are exact). Inside the cell the inverse bilinear map gives the local
+coordinates (a, b) in [0, 1]^2 and thus the fractional computational coordinates
+(xi, eta) = (i + a, j + b). Cell-centred flow values are then interpolated bilinearly in
+computational space between the four cells whose centres surround (xi, eta): the same weights
+carry the logs' reaction back to those cells (coupling.py), which is what makes the exchange of
+momentum exact.
+"""
+
+
+import numpy as np
+import taichi as ti
+
+from ..grid import Grid
+
+WALK_STEPS = 64  # cells an element may be walked per flow step: far more than it moves (< 1 cell)
+NEWTON_STEPS = 6  # inverse bilinear map: quadratic convergence from the cell centre
+OUTSIDE = -1  # cell index of an element that is not inside the channel
+
+
+@ti.func
+def edge_side(ax, ay, bx, by, px, py):
+    """Signed distance of p from the line a->b, positive on the left (inside a counter-clockwise cell)."""
+    ex, ey = bx - ax, by - ay
+    return (ex * (py - ay) - ey * (px - ax)) / ti.sqrt(ex * ex + ey * ey)
+
+
+@ti.data_oriented
+class ElementLocator:
+    """Cell and interpolation weights of each element; node coordinates live in Taichi fields."""
+
+    def __init__(self, grid: Grid, n_elements: int):
+        self.ni, self.nj = grid.ni, grid.nj
+        self.x_node = ti.field(float, shape=(self.ni + 1, self.nj + 1))  # [m]
+        self.y_node = ti.field(float, shape=(self.ni + 1, self.nj + 1))  # [m]
+        self.x_node.from_numpy(grid.x_node)
+        self.y_node.from_numpy(grid.y_node)
+        self._cell_centres = np.stack([grid.x_cell.ravel(), grid.y_cell.ravel()], axis=-1)
+        self.n = max(n_elements, 1)
+        self.cell = ti.Vector.field(2, ti.i32, shape=self.n)  # (i, j) holding the element, or OUTSIDE
+        self.stencil = ti.Vector.field(2, ti.i32, shape=self.n)  # lower-left cell of the 4-cell stencil
+        self.weight = ti.Vector.field(4, float, shape=self.n)  # bilinear weights of stencil cells 00,10,01,11
+        self.lost = ti.field(ti.i32, shape=())  # elements found outside the channel in the last call
+
+    def seed(self, positions: np.ndarray) -> None:
+        """Start every walk from the cell whose centre is nearest (host search, once)."""
+        p = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+        start = np.zeros((self.n, 2), dtype=np.int32)
+        for k0 in range(0, len(p), 512):  # chunks keep the distance matrix small
+            chunk = p[k0:k0 + 512]
+            d2 = ((chunk[:, None, :] - self._cell_centres[None, :, :]) ** 2).sum(-1)
+            flat = d2.argmin(axis=1)
+            start[k0:k0 + len(chunk), 0] = flat // self.nj
+            start[k0:k0 + len(chunk), 1] = flat % self.nj
+        self.cell.from_numpy(start)
+
+    @ti.func
+    def _walk(self, e, px, py):
+        """Walk element e's cell towards p; returns (i, j, inside)."""
+        i, j = self.cell[e][0], self.cell[e][1]
+        if i < 0:
+            i, j = 0, 0
+        inside = 0
+        for _ in range(WALK_STEPS):
+            x00, y00 = self.x_node[i, j], self.y_node[i, j]
+            x10, y10 = self.x_node[i + 1, j], self.y_node[i + 1, j]
+            x11, y11 = self.x_node[i + 1, j + 1], self.y_node[i + 1, j + 1]
+            x01, y01 = self.x_node[i, j + 1], self.y_node[i, j + 1]
+            s_south = edge_side(x00, y00, x10, y10, px, py)  # eta-face j
+            s_east = edge_side(x10, y10, x11, y11, px, py)  # xi-face i+1
+            s_north = edge_side(x11, y11, x01, y01, px, py)  # eta-face j+1
+            s_west = edge_side(x01, y01, x00, y00, px, py)  # xi-face i
+            worst = ti.min(ti.min(s_south, s_east), ti.min(s_north, s_west))
+            if worst >= 0.0:
+                inside = 1
+                break
+            di, dj = 0, 0
+            if s_south == worst:
+                dj = -1
+            elif s_east == worst:
+                di = 1
+            elif s_north == worst:
+                dj = 1
+            else:
+                di = -1
+            ni_, nj_ = i + di, j + dj
+            if ni_ < 0 or ni_ >= self.ni or nj_ < 0 or nj_ >= self.nj:
+                break  # the point lies beyond a boundary line of the grid
+            i, j = ni_, nj_
+        return i, j, inside
+
+    @ti.func
+    def _local_coordinates(self, i, j, px, py):
+        """(a, b) in [0, 1]^2 with x(a, b) = p for the bilinear map of cell (i, j) (Newton)."""
+        x00, y00 = self.x_node[i, j], self.y_node[i, j]
+        x10, y10 = self.x_node[i + 1, j], self.y_node[i + 1, j]
+        x11, y11 = self.x_node[i + 1, j + 1], self.y_node[i + 1, j + 1]
+        x01, y01 = self.x_node[i, j + 1], self.y_node[i, j + 1]
+        a, b = 0.5, 0.5
+        for _ in range(NEWTON_STEPS):
+            fx = (1 - a) * (1 - b) * x00 + a * (1 - b) * x10 + a * b * x11 + (1 - a) * b * x01 - px
+            fy = (1 - a) * (1 - b) * y00 + a * (1 - b) * y10 + a * b * y11 + (1 - a) * b * y01 - py
+            xa = (1 - b) * (x10 - x00) + b * (x11 - x01)
+            ya = (1 - b) * (y10 - y00) + b * (y11 - y01)
+            xb = (1 - a) * (x01 - x00) + a * (x11 - x10)
+            yb = (1 - a) * (y01 - y00) + a * (y11 - y10)
+            det = xa * yb - xb * ya
+            a -= (fx * yb - fy * xb) / det
+            b -= (xa * fy - ya * fx) / det
+        return ti.min(ti.max(a, 0.0), 1.0), ti.min(ti.max(b, 0.0), 1.0)
+
+    @ti.func
+    def stencil_cell(self, e, k):
+        """Cell (i, j) of stencil corner k = 0 (00), 1 (10), 2 (01), 3 (11) of element e."""
+        i = self.stencil[e][0] + (k % 2)
+        j = self.stencil[e][1] + (k // 2)
+        return ti.min(i, self.ni - 1), ti.min(j, self.nj - 1)
+
+    @ti.kernel
+    def locate(self, position: ti.template(), n_active: ti.i32):
+        """Cell, 4-cell stencil and bilinear weights of each element at ``position`` (a 2-vector field)."""
+        self.lost[None] = 0
+        for e in range(n_active):
+            px, py = position[e][0], position[e][1]
+            i, j, inside = self._walk(e, px, py)
+            if inside == 0:
+                self.lost[None] += 1
+                self.cell[e] = ti.Vector([OUTSIDE, OUTSIDE])
+            else:
+                self.cell[e] = ti.Vector([i, j])
+            a, b = self._local_coordinates(i, j, px, py)
+            # fractional index measured from the centre of cell (0, 0)
+            fi = ti.min(ti.max(i + a - 0.5, 0.0), self.ni - 1.0)
+            fj = ti.min(ti.max(j + b - 0.5, 0.0), self.nj - 1.0)
+            i0 = ti.min(ti.cast(ti.floor(fi), ti.i32), ti.max(self.ni - 2, 0))
+            j0 = ti.min(ti.cast(ti.floor(fj), ti.i32), ti.max(self.nj - 2, 0))
+            wi = fi - i0 if self.ni > 1 else 0.0
+            wj = fj - j0 if self.nj > 1 else 0.0
+            self.stencil[e] = ti.Vector([i0, j0])
+            self.weight[e] = ti.Vector([(1 - wi) * (1 - wj), wi * (1 - wj), (1 - wi) * wj, wi * wj])
