@@ -17,15 +17,14 @@ def _polar(ni, nj):
     grid = annulus(R_INNER, R_OUTER, ANGLE_DEG, ni, nj)
     dtheta = np.deg2rad(ANGLE_DEG) / ni
     dr = (R_OUTER - R_INNER) / nj
-    theta_c = (np.arange(ni) + 0.5)[:, None] * dtheta  # cell-centre angle
-    r_c = (R_OUTER - (np.arange(nj) + 0.5) * dr)[None, :]  # cell-centre radius
-    return grid, dtheta, dr, theta_c, r_c
+    theta_c, r_c = np.meshgrid((np.arange(ni) + 0.5) * dtheta, R_OUTER - (np.arange(nj) + 0.5) * dr, indexing="ij")
+    return grid, dtheta, dr, theta_c, r_c  # cell-centre angle and radius, (ni, nj)
 
 
 def test_cell_areas_are_exact_to_round_off():
     grid, dtheta, dr, _, r_c = _polar(12, 5)
     r_out, r_in = r_c + 0.5 * dr, r_c - 0.5 * dr  # each cell's own outer and inner radius
-    exact = 0.5 * (r_out**2 - r_in**2) * np.sin(dtheta) * np.ones(grid.shape)
+    exact = 0.5 * (r_out**2 - r_in**2) * np.sin(dtheta)
     np.testing.assert_allclose(grid.area_cell, exact, rtol=ROUND_OFF)
 
 
@@ -63,9 +62,9 @@ def test_metrics_match_the_polar_map_within_truncation_error(ni, nj):
     grid, dtheta, dr, theta, r = _polar(ni, nj)
     exact = {
         "x_xi": -r * np.sin(theta) * dtheta, "y_xi": r * np.cos(theta) * dtheta,
-        "x_eta": -np.cos(theta) * dr + 0 * r, "y_eta": -np.sin(theta) * dr + 0 * r,
+        "x_eta": -np.cos(theta) * dr, "y_eta": -np.sin(theta) * dr,
         "xi_x": -np.sin(theta) / (r * dtheta), "xi_y": np.cos(theta) / (r * dtheta),
-        "eta_x": -np.cos(theta) / dr + 0 * r, "eta_y": -np.sin(theta) / dr + 0 * r,
+        "eta_x": -np.cos(theta) / dr, "eta_y": -np.sin(theta) / dr,
         "jacobian": 1.0 / (r * dr * dtheta),
     }
     # Across one cell the central differences are exact along r (nodes linear in r) and carry a
@@ -79,3 +78,19 @@ def test_metrics_match_the_polar_map_within_truncation_error(ni, nj):
         bound = 1.01 * leading[name] * dtheta**2 * np.abs(value) + ROUND_OFF * np.max(np.abs(value))
         assert np.all(error <= bound), name
         assert np.max(error / bound) > 0.5, name  # the bound is the truncation error, not a loose one
+
+
+def test_face_lengths_and_normals_match_the_circles():
+    grid, dtheta, dr, _, _ = _polar(8, 3)
+    theta_node = np.arange(grid.ni + 1) * dtheta
+    r_node = R_OUTER - np.arange(grid.nj + 1) * dr
+    # xi-faces: radial segments of length dr, normal towards +i = e_theta
+    np.testing.assert_allclose(grid.length_xiface, dr, rtol=ROUND_OFF)
+    e_theta = np.stack([-np.sin(theta_node), np.cos(theta_node)], -1)[:, None, :]
+    np.testing.assert_allclose(grid.normal_xiface, np.broadcast_to(e_theta, grid.normal_xiface.shape), atol=ROUND_OFF)
+    # eta-faces: chords 2 r sin(dtheta/2), normal towards +j = inwards, -e_r at the chord's mid-angle
+    chord = 2.0 * r_node[None, :] * np.sin(0.5 * dtheta) * np.ones((grid.ni, 1))
+    np.testing.assert_allclose(grid.length_etaface, chord, rtol=ROUND_OFF)
+    mid = (np.arange(grid.ni) + 0.5) * dtheta
+    minus_e_r = np.stack([-np.cos(mid), -np.sin(mid)], -1)[:, None, :]
+    np.testing.assert_allclose(grid.normal_etaface, np.broadcast_to(minus_e_r, grid.normal_etaface.shape), atol=ROUND_OFF)

@@ -1,0 +1,61 @@
+"""Caught-log bookkeeping: rest clocks, direct contact, chains of resting logs."""
+
+import numpy as np
+
+from taichi_driftwood.analysis import AccumulationTracker, Catcher
+
+D = 0.2  # element diameter [m]
+
+
+def _log(x0, y0, length, heading_deg=90.0):
+    n = int(round(length / D))
+    t = (np.arange(n) - (n - 1) / 2) * D
+    h = np.deg2rad(heading_deg)
+    return np.stack([x0 + t * np.cos(h), y0 + t * np.sin(h)], axis=-1)
+
+
+def _scene():
+    piers = [Catcher(f"pier {k + 1}", np.array([[0.0, 10.0 * k]]), radii=np.array([0.5])) for k in range(2)]
+    logs = [
+        _log(-0.6, 5.0, 12.0),  # 0: across both piers, just upstream of them
+        _log(-0.8, 5.0, 8.0),  # 1: rests against log 0 (gap 0) -> caught through the chain
+        _log(-1.0, 5.0, 8.0),  # 2: against log 1 but still moving -> not caught
+        _log(-30.0, 5.0, 8.0),  # 3: resting far away -> not caught
+        _log(-1.2, 5.0, 8.0),  # 4: against log 2 only: the chain breaks at the moving log
+    ]
+    xy = np.concatenate(logs)
+    owner = np.concatenate([np.full(len(l), k) for k, l in enumerate(logs)])
+    return piers, xy, np.full(len(xy), 0.5 * D), owner
+
+
+def test_resting_logs_are_caught_directly_or_through_a_chain():
+    piers, xy, rad, owner = _scene()
+    tracker = AccumulationTracker(piers, n_logs=5, rest_speed=0.1, rest_time=10.0, touch_gap=0.05)
+    speed = np.array([0.0, 0.05, 0.5, 0.0, 0.0])
+    released = np.ones(5, bool)
+    first = tracker.update(0.0, speed, released, xy, rad, owner)
+    assert (first == -1).all()  # nobody has rested for rest_time yet
+    caught = tracker.update(10.0, speed, released, xy, rad, owner)
+    # log 0 touches both piers at once: pier 1 wins the tie (lower index); log 1 inherits it
+    np.testing.assert_array_equal(caught, [0, 0, -1, -1, -1])
+    np.testing.assert_array_equal(tracker.counts(), [2, 0])
+    assert tracker.ratio() == 2 / 5
+
+
+def test_a_log_that_moves_again_restarts_its_rest_clock():
+    piers, xy, rad, owner = _scene()
+    tracker = AccumulationTracker(piers, n_logs=5, rest_time=10.0)
+    released = np.ones(5, bool)
+    slow = np.zeros(5)
+    tracker.update(0.0, slow, released, xy, rad, owner)
+    tracker.update(5.0, np.array([1.0, 0, 0, 0, 0]), released, xy, rad, owner)  # log 0 moves
+    caught = tracker.update(12.0, slow, released, xy, rad, owner)
+    assert caught[0] == -1 and caught[1] == -1  # log 0 has rested 0 s; log 1 touches no resting catcher chain
+    caught = tracker.update(12.0 + 10.0, slow, released, xy, rad, owner)
+    assert caught[0] == 0 and caught[1] == 0
+
+
+def test_rectangular_pier_gap():
+    pier = Catcher("pier", np.array([[0.0, 0.0]]), half_size=(2.0, 0.5), angle_deg=90.0)
+    pts = np.array([[0.0, 2.5], [1.0, 0.0], [0.6, 0.0]])
+    np.testing.assert_allclose(pier.gap(pts, np.full(3, 0.1)), [0.4, 0.4, 0.0], atol=1e-12)
