@@ -147,7 +147,10 @@ def steady_bump(x, q: float, h_out: float, bump: Bump = Bump(), g: float = G):
 
     if momentum_gap(bump.length) > 0:  # supercritical flow too strong for the outlet: no jump
         return h_super, None
-    x_jump = brentq(momentum_gap, bump.crest_x + 1e-9, bump.length, xtol=1e-12)
+    # the subcritical branch of the outlet head exists only where z_b < head_out - 1.5 h_c
+    room = bump.height - (head_out - 1.5 * h_c)
+    x_sub = bump.crest_x + bump.half_width * np.sqrt(min(max(room, 0.0) / bump.height, 1.0))
+    x_jump = brentq(momentum_gap, x_sub + 1e-9, bump.length, xtol=1e-12)
     after = x > x_jump
     h_sub_out = depth_from_head(head_out, z, q, False, g)
     return np.where(after, h_sub_out, h_super), x_jump
@@ -177,8 +180,8 @@ def normal_depth_rectangular(discharge: float, width: float, slope: float, manni
 @dataclass(frozen=True)
 class ThackerPlanar:
     """Bed z = -h0 (1 - r^2/a^2) about ``centre``; the water surface stays a plane tilting round the
-    basin with angular frequency omega = sqrt(2 g h0)/a, the shoreline a circle moving on a circle of
-    radius ``amplitude`` [m]. Defaults: SWASHES (a = 1 m, h0 = 0.1 m, amplitude 0.5 m, 4 m x 4 m box)."""
+    basin with angular frequency omega = sqrt(2 g h0)/a; the shoreline is a circle of radius a whose
+    centre moves on a circle of radius ``amplitude`` [m] about ``centre``. Defaults: SWASHES (a = 1 m, h0 = 0.1 m, amplitude 0.5 m, 4 m x 4 m box)."""
 
     a: float = 1.0
     h0: float = 0.1
@@ -210,8 +213,9 @@ class ThackerPlanar:
         return h, np.where(wet, -eta * self.omega * np.sin(wt), 0.0), np.where(wet, eta * self.omega * np.cos(wt), 0.0)
 
     def volume(self) -> float:
-        """Water volume [m3] (constant): the paraboloid cut by the plane, pi h0 a^2 (1 - eta^2/a^2)^2 / 2."""
-        return 0.5 * np.pi * self.h0 * self.a**2 * (1.0 - self.amplitude**2 / self.a**2) ** 2
+        """Water volume [m3] (constant): h = h0/a^2 (a^2 - |X - shift|^2) is a paraboloid cap of
+        radius a about the shifted shoreline centre, so pi h0 a^2 / 2."""
+        return 0.5 * np.pi * self.h0 * self.a**2
 
 
 # --- Bend superelevation -----------------------------------------------------------------------------
