@@ -153,6 +153,37 @@ class Grid:
         """(ni, nj) position across the channel at cell centres, 0 at eta_min to 1 at eta_max."""
         return np.broadcast_to((np.arange(self.nj) + 0.5) / self.nj, self.shape).copy()
 
+    def point_at(self, s, eta_fraction):
+        """Physical point(s) [m] at centreline distance ``s`` [m] and fraction ``eta_fraction`` across
+        (0 at the eta_min bank, 1 at eta_max), interpolating the nodes linearly in (s, eta)."""
+        s = np.asarray(s, dtype=np.float64)
+        f = np.asarray(eta_fraction, dtype=np.float64)
+        xm, ym = self.centre_line()
+        s_node = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(xm), np.diff(ym)))])
+        fi = np.clip(np.interp(s, s_node, np.arange(self.ni + 1)), 0.0, self.ni)
+        fj = np.clip(f * self.nj, 0.0, self.nj)
+        i0 = np.minimum(np.floor(fi).astype(int), self.ni - 1)
+        j0 = np.minimum(np.floor(fj).astype(int), self.nj - 1)
+        a, b = fi - i0, fj - j0
+
+        def bilinear(q):
+            return ((1 - a) * (1 - b) * q[i0, j0] + a * (1 - b) * q[i0 + 1, j0]
+                    + a * b * q[i0 + 1, j0 + 1] + (1 - a) * b * q[i0, j0 + 1])
+
+        return np.stack([bilinear(self.x_node), bilinear(self.y_node)], axis=-1)
+
+    def tangent_at(self, s) -> np.ndarray:
+        """Unit vector(s) down the channel at centreline distance ``s`` [m]."""
+        ds = 0.5 * float(np.mean(np.diff(self.s_cell))) if self.ni > 1 else 1.0
+        p = self.point_at(np.asarray(s) + ds, 0.5) - self.point_at(np.asarray(s) - ds, 0.5)
+        return p / np.linalg.norm(p, axis=-1, keepdims=True)
+
+    @property
+    def length(self) -> float:
+        """Length of the centre eta-line [m]."""
+        xm, ym = self.centre_line()
+        return float(np.hypot(np.diff(xm), np.diff(ym)).sum())
+
     def total_area(self) -> float:
         return float(self.area_cell.sum())
 

@@ -1,0 +1,355 @@
+"""The sections of a scene file, one frozen dataclass each; every key documents itself (see spec.key).
+
+Checks that need one section only live in the section's ``check``; checks across sections and
+against the channel geometry live in :mod:`taichi_driftwood.config.consistency`.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import ClassVar
+
+from .errors import SceneError
+from .presets import PRESETS
+from .spec import REQUIRED, join, key
+
+SIDES = ("xi_min", "xi_max", "eta_min", "eta_max")
+BANKS = ("eta_min", "eta_max")
+SNAPSHOT_FIELDS = ("h", "z_s", "u", "v")
+AUTO = "auto"
+NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+
+
+@dataclass(frozen=True)
+class SceneInfo:
+    name: str = key(doc="name of the scene; the result is written to OUT/<name>.h5 (letters, digits, _ . -)")
+    description: str = key("", doc="free text, stored with the result")
+
+    def check(self, path, given):
+        if not NAME_PATTERN.match(self.name):
+            raise SceneError(join(path, "name"), self.name,
+                             "must start with a letter or digit and hold only letters, digits, '_', '.', '-'")
+
+
+@dataclass(frozen=True)
+class NumericsConfig:
+    preset: str = key("balanced", doc="named set of numerical defaults (issue 6); keys written in the scene win",
+                      choices=tuple(PRESETS))
+
+
+@dataclass(frozen=True)
+class RuntimeConfig:
+    arch: str = key("cpu", doc="Taichi backend (the CLI's --arch overrides it)", choices=("cpu", "cuda", "vulkan", "gpu"))
+    precision: str = key("f64", doc="float type of every real field (--precision overrides it)", choices=("f64", "f32"))
+    threads: int | None = key(None, doc="CPU threads (default: all cores)", ge=1, le=1024)
+
+
+@dataclass(frozen=True)
+class GridConfig:
+    KINDS: ClassVar = {
+        "straight": {"length": REQUIRED, "width": REQUIRED, "ds": REQUIRED, "nj": REQUIRED, "heading_deg": 0.0},
+        "bend": {"upstream_length": REQUIRED, "radius": REQUIRED, "angle_deg": REQUIRED,
+                 "downstream_length": REQUIRED, "width": REQUIRED, "ds": REQUIRED, "nj": REQUIRED},
+        "sine_meander": {"wavelength": REQUIRED, "max_angle_deg": REQUIRED, "n_bends": REQUIRED,
+                         "width": REQUIRED, "ds": REQUIRED, "nj": REQUIRED},
+        "centreline": {"points": REQUIRED, "width": REQUIRED, "ds": REQUIRED, "nj": REQUIRED},
+        "file": {"file": REQUIRED},
+    }
+    kind: str = key(doc="grid generator", choices=tuple(KINDS))
+    width: float | None = key(None, doc="channel width", unit="m", gt=0, le=1e5)
+    ds: float | None = key(None, doc="cell length along the channel (the cell count is reach length / ds, rounded)",
+                           unit="m", gt=0, le=1e4)
+    nj: int | None = key(None, doc="number of cells across the channel", ge=1, le=10000)
+    length: float | None = key(None, doc="straight: reach length", unit="m", gt=0, le=1e6)
+    heading_deg: float | None = key(None, doc="straight: direction of the channel from +x, anticlockwise",
+                                    unit="deg", ge=-360, le=360)
+    upstream_length: float | None = key(None, doc="bend: straight reach before the bend", unit="m", ge=0, le=1e6)
+    radius: float | None = key(None, doc="bend: centreline radius of the bend (> width/2)", unit="m", gt=0, le=1e6)
+    angle_deg: float | None = key(None, doc="bend: angle the bend turns (> 0 turns left, inner bank eta_max)",
+                                  unit="deg", ge=-359, le=359)
+    downstream_length: float | None = key(None, doc="bend: straight reach after the bend", unit="m", ge=0, le=1e6)
+    wavelength: float | None = key(None, doc="sine_meander: channel length of one meander (two bends)",
+                                   unit="m", gt=0, le=1e6)
+    max_angle_deg: float | None = key(None, doc="sine_meander: largest angle of the channel to the valley axis",
+                                      unit="deg", gt=0, le=120)
+    n_bends: int | None = key(None, doc="sine_meander: number of bends (half wavelengths)", ge=1, le=1000)
+    points: tuple[tuple[float, float], ...] | None = key(
+        None, doc="centreline: polyline [[x, y], ...] of the channel centre, downstream order", unit="m", min_items=2)
+    file: str | None = key(None, doc="file: .npz or .h5 with node arrays x_node, y_node (ni+1, nj+1); "
+                                     "relative to the scene file")
+
+    def check(self, path, given):
+        if self.kind == "bend" and not self.radius > 0.5 * self.width:
+            raise SceneError(join(path, "radius"), self.radius,
+                             f"must exceed grid.width/2 = {0.5 * self.width:g} m or the inner-bank cells invert")
+        if self.kind == "bend" and self.angle_deg == 0:
+            raise SceneError(join(path, "angle_deg"), self.angle_deg, "a bend must turn; use kind = 'straight'")
+
+
+@dataclass(frozen=True)
+class PointBarConfig:
+    side: str = key(doc="bank the bar leans on (eta_max is the inner bank of a left-turning bend)", choices=BANKS)
+    height: float = key(doc="bar crest above the sloping bed", unit="m", gt=0, le=100)
+    width_fraction: float = key(doc="fraction of the channel width the bar covers", gt=0, le=1)
+    s_start: float = key(doc="centreline distance where the bar starts", unit="m", ge=0)
+    s_end: float = key(doc="centreline distance where the bar ends", unit="m", gt=0)
+    ramp: float = key(5.0, doc="length of the linear ramps at its ends and across its edge", unit="m", ge=0, le=1e4)
+
+    def check(self, path, given):
+        if not self.s_end > self.s_start:
+            raise SceneError(join(path, "s_end"), self.s_end, f"must exceed s_start = {self.s_start:g} m")
+
+
+@dataclass(frozen=True)
+class BedConfig:
+    slope: float = key(0.0, doc="bed slope down the centreline (drop per metre); with bed.file only the default "
+                                "normal-depth slope", ge=-0.5, le=0.5)
+    z_outlet: float = key(0.0, doc="bed elevation at the outlet section", unit="m", ge=-1e4, le=1e4)
+    point_bar: tuple[PointBarConfig, ...] = key((), doc="raised bars along a bank ([[bed.point_bar]] tables)")
+    file: str | None = key(None, doc="bed from an .npz/.h5 array z_bed (or z_b) of shape (ni, nj) instead of slope "
+                                     "and bars; relative to the scene file")
+    manning: float = key(0.03, doc="Manning roughness n, uniform", unit="s/m^(1/3)", gt=0, le=0.5)
+    manning_file: str | None = key(None, doc="Manning n per cell from an .npz/.h5 array manning (or n) of shape "
+                                             "(ni, nj); replaces bed.manning")
+
+    def check(self, path, given):
+        if self.file is not None and self.point_bar:
+            raise SceneError(join(path, "point_bar"), None, "cannot be combined with bed.file (the file holds the whole bed)")
+        if self.file is not None and "z_outlet" in given:
+            raise SceneError(join(path, "z_outlet"), self.z_outlet, "cannot be combined with bed.file")
+        if self.manning_file is not None and "manning" in given:
+            raise SceneError(join(path, "manning"), self.manning, "give bed.manning or bed.manning_file, not both")
+
+
+@dataclass(frozen=True)
+class FlowConfig:
+    order: int = key(2, doc="accuracy: 1 = first order (Euler), 2 = second order in space and time (SSP-RK2, limited)",
+                     choices=(1, 2))
+    courant: float = key(0.45, doc="Courant number of the CFL time step", gt=0, le=1)
+    limiter: str = key("minmod", doc="slope limiter of the second-order reconstruction",
+                       choices=("minmod", "mc", "van_leer", "superbee"))
+    h_dry: float = key(1e-6, doc="depth below which a cell counts as dry", unit="m", gt=0, le=0.1)
+    turbulence: str = key("none", doc="depth-averaged Reynolds stresses", choices=("none", "zero_equation"))
+
+
+@dataclass(frozen=True)
+class BoundaryConfig:
+    KINDS: ClassVar = {
+        "wall": {},
+        "inflow_discharge": {"discharge": None, "hydrograph": None},
+        "stage": {"stage": REQUIRED},
+        "free": {},
+        "normal_depth": {"slope": None},
+    }
+    kind: str = key("wall", doc="boundary condition of this side", choices=tuple(KINDS))
+    discharge: float | None = key(None, doc="inflow_discharge: constant discharge Q", unit="m3/s", ge=0, le=1e6)
+    hydrograph: tuple[tuple[float, float], ...] | None = key(
+        None, doc="inflow_discharge: table [[t, Q], ...] (t in s rising, Q in m3/s >= 0), linear in between, held "
+                  "constant outside", min_items=1)
+    stage: float | None = key(None, doc="stage: water-surface elevation held at the side", unit="m", ge=-1e4, le=1e4)
+    slope: float | None = key(None, doc="normal_depth: energy slope of the outflow (default: bed.slope)", gt=0, le=0.5)
+
+    def check(self, path, given):
+        if self.kind != "inflow_discharge":
+            return
+        if (self.discharge is None) == (self.hydrograph is None):
+            raise SceneError(join(path, "discharge"), self.discharge,
+                             "inflow_discharge needs exactly one of discharge or hydrograph")
+        if self.hydrograph is not None:
+            times = [t for t, _ in self.hydrograph]
+            for k, (t, q) in enumerate(self.hydrograph):
+                at = f"{join(path, 'hydrograph')}[{k + 1}]"
+                if q < 0:
+                    raise SceneError(at, [t, q], "negative discharge; allowed Q >= 0 [m3/s] (inflow only)")
+                if t < 0:
+                    raise SceneError(at, [t, q], "negative time; allowed t >= 0 [s]")
+                if k and not t > times[k - 1]:
+                    raise SceneError(at, [t, q], f"times must rise strictly (previous t = {times[k - 1]:g} s)")
+
+    def discharge_at(self, t: float) -> float:
+        """Inflow discharge [m3/s] at time t (constant or interpolated in the hydrograph)."""
+        if self.hydrograph is None:
+            return float(self.discharge or 0.0)
+        import numpy as np
+        ts, qs = zip(*self.hydrograph)
+        return float(np.interp(t, ts, qs))
+
+
+@dataclass(frozen=True)
+class BoundariesConfig:
+    xi_min: BoundaryConfig = key(BoundaryConfig(), doc="inlet section (i = 0)")
+    xi_max: BoundaryConfig = key(BoundaryConfig(), doc="outlet section (i = ni)")
+    eta_min: BoundaryConfig = key(BoundaryConfig(), doc="right bank looking downstream (j = 0)")
+    eta_max: BoundaryConfig = key(BoundaryConfig(), doc="left bank looking downstream (j = nj)")
+
+    def side(self, name: str) -> BoundaryConfig:
+        return getattr(self, name)
+
+
+@dataclass(frozen=True)
+class InitialConfig:
+    KINDS: ClassVar = {"dry": {}, "still": {"level": REQUIRED}, "uniform": {"discharge": None},
+                       "file": {"file": REQUIRED}}
+    kind: str = key("dry", doc="initial flow state", choices=tuple(KINDS))
+    level: float | None = key(None, doc="still: water-surface elevation (dry where the bed is higher)", unit="m",
+                              ge=-1e4, le=1e4)
+    discharge: float | None = key(None, doc="uniform: discharge of the normal-depth flow in every section "
+                                            "(default: the inflow discharge at t = 0)", unit="m3/s", ge=0, le=1e6)
+    file: str | None = key(None, doc="file: .npz/.h5 arrays h, u, v of shape (ni, nj); relative to the scene file")
+
+
+@dataclass(frozen=True)
+class PierConfig:
+    KIND_KEY: ClassVar = "shape"
+    KINDS: ClassVar = {"circle": {"diameter": REQUIRED},
+                       "rectangle": {"length": REQUIRED, "width": REQUIRED, "angle_deg": 0.0}}
+    shape: str = key(doc="plan shape of the pier", choices=tuple(KINDS))
+    s: float | None = key(None, doc="position: centreline distance from the inlet (with eta)", unit="m", ge=0)
+    eta: float | None = key(None, doc="position: fraction across, 0 at eta_min to 1 at eta_max (with s)", ge=0, le=1)
+    x: float | None = key(None, doc="position: x of the centre (with y; instead of s, eta)", unit="m")
+    y: float | None = key(None, doc="position: y of the centre (with x)", unit="m")
+    diameter: float | None = key(None, doc="circle: diameter", unit="m", gt=0, le=1e3)
+    length: float | None = key(None, doc="rectangle: side along the flow direction (at angle_deg = 0)", unit="m",
+                               gt=0, le=1e3)
+    width: float | None = key(None, doc="rectangle: side across the flow (at angle_deg = 0)", unit="m", gt=0, le=1e3)
+    angle_deg: float | None = key(None, doc="rectangle: turn of the long side from the local downstream direction, "
+                                            "anticlockwise", unit="deg", ge=-180, le=180)
+    C_D: float = key(1.0, doc="drag coefficient C_Db of Eq. 17", gt=0, le=10)
+
+    def check(self, path, given):
+        along = {"s", "eta"} & given
+        xy = {"x", "y"} & given
+        if along and xy:
+            raise SceneError(join(path, sorted(xy)[0]), None, "give the position as s, eta or as x, y, not both")
+        if along != {"s", "eta"} and xy != {"x", "y"}:
+            missing = sorted(({"s", "eta"} - along) if along else ({"x", "y"} - xy) if xy else {"s", "eta"})
+            raise SceneError(join(path, missing[0]), None, "required: a pier needs its position (s and eta, or x and y)")
+
+    @property
+    def half_extent(self) -> float:
+        """Radius of the circle that holds the pier [m]."""
+        if self.shape == "circle":
+            return 0.5 * self.diameter
+        return 0.5 * (self.length ** 2 + self.width ** 2) ** 0.5
+
+    def frontal_width(self, flow_angle_rad: float = 0.0) -> float:
+        """Width D the pier opposes to flow turned ``flow_angle_rad`` from the local downstream direction [m]."""
+        if self.shape == "circle":
+            return self.diameter
+        import math
+        a = math.radians(self.angle_deg) - flow_angle_rad
+        return abs(self.length * math.sin(a)) + abs(self.width * math.cos(a))
+
+
+@dataclass(frozen=True)
+class ForestConfig:
+    s_start: float = key(doc="centreline distance where the patch starts", unit="m", ge=0)
+    s_end: float = key(doc="centreline distance where the patch ends", unit="m", gt=0)
+    eta_from: float = key(doc="fraction across where the patch starts (0 = eta_min bank)", ge=0, le=1)
+    eta_to: float = key(doc="fraction across where the patch ends", ge=0, le=1)
+    diameter: float = key(doc="trunk diameter", unit="m", gt=0, le=10)
+    spacing: float = key(doc="distance between trunks on a square lattice (lambda = diameter / spacing^2)",
+                         unit="m", gt=0, le=1e3)
+    C_D: float = key(1.0, doc="drag coefficient C_Dv of Eq. 17", gt=0, le=10)
+
+    def check(self, path, given):
+        if not self.s_end > self.s_start:
+            raise SceneError(join(path, "s_end"), self.s_end, f"must exceed s_start = {self.s_start:g} m")
+        if not self.eta_to > self.eta_from:
+            raise SceneError(join(path, "eta_to"), self.eta_to, f"must exceed eta_from = {self.eta_from:g}")
+        if not self.spacing > self.diameter:
+            raise SceneError(join(path, "spacing"), self.spacing,
+                             f"trunks overlap; allowed spacing > diameter = {self.diameter:g} m")
+
+    @property
+    def density(self) -> float:
+        """Frontal area of the trunks per unit volume, lambda = d / spacing^2 [1/m] (Eq. 17)."""
+        return self.diameter / self.spacing ** 2
+
+
+@dataclass(frozen=True)
+class ReleaseConfig:
+    seed: int = key(0, doc="seed of the random release positions and angles", ge=0, le=2**63 - 1)
+    s_start: float = key(doc="release region: start, centreline distance from the inlet", unit="m", ge=0)
+    s_end: float = key(doc="release region: end", unit="m", gt=0)
+    eta_from: float = key(0.0, doc="release region: fraction across where it starts", ge=0, le=1)
+    eta_to: float = key(1.0, doc="release region: fraction across where it ends", ge=0, le=1)
+    start: float = key(0.0, doc="time of the first release", unit="s", ge=0)
+    interval: float = key(0.0, doc="time between releases of successive logs; 0 releases all at start", unit="s", ge=0)
+
+    def check(self, path, given):
+        if not self.s_end > self.s_start:
+            raise SceneError(join(path, "s_end"), self.s_end, f"must exceed s_start = {self.s_start:g} m")
+        if not self.eta_to > self.eta_from:
+            raise SceneError(join(path, "eta_to"), self.eta_to, f"must exceed eta_from = {self.eta_from:g}")
+
+
+@dataclass(frozen=True)
+class LogsConfig:
+    count: int = key(doc="number of logs", ge=0, le=1_000_000)
+    lengths: tuple[float, ...] = key(doc="log lengths, assigned in turn (log k gets lengths[k mod len])", unit="m",
+                                     gt=0, le=1e3, min_items=1)
+    diameter: float = key(0.2, doc="log (element) diameter d", unit="m", gt=0, le=5)
+    density: float = key(830.0, doc="wood density sigma", unit="kg/m3", gt=0, le=2000)
+    element_spacing: float | None = key(None, doc="distance between element centres along a log (default: diameter)",
+                                        unit="m", gt=0, le=5)
+    root_wad_diameter: float = key(0.0, doc="diameter of a larger element at the upstream end; 0 = none", unit="m",
+                                   ge=0, le=20)
+    C_D: float = key(1.0, doc="drag coefficient of an element (Eq. 1)", gt=0, le=10)
+    C_M: float = key(0.5, doc="added-mass coefficient (Eq. 1)", ge=0, le=5)
+    release: ReleaseConfig = key(doc="where and when logs enter ([logs.release])")
+
+    def check(self, path, given):
+        spacing = self.element_spacing if self.element_spacing is not None else self.diameter
+        if spacing > self.diameter:
+            raise SceneError(join(path, "element_spacing"), spacing,
+                             f"elements would leave gaps that logs pass through; allowed element_spacing <= "
+                             f"diameter = {self.diameter:g} m")
+        if self.root_wad_diameter and self.root_wad_diameter < self.diameter:
+            raise SceneError(join(path, "root_wad_diameter"), self.root_wad_diameter,
+                             f"allowed 0 (none) or root_wad_diameter >= diameter = {self.diameter:g} m")
+        for k, length in enumerate(self.lengths):
+            if length < self.diameter:
+                raise SceneError(f"{join(path, 'lengths')}[{k + 1}]", length,
+                                 f"shorter than the diameter; allowed length >= diameter = {self.diameter:g} m")
+
+    def length_of(self, k: int) -> float:
+        return self.lengths[k % len(self.lengths)]
+
+
+@dataclass(frozen=True)
+class DemConfig:
+    dt: float = key(5e-4, doc="DEM time step (the paper's 5e-4 s)", unit="s", gt=0, le=0.1)
+    k_n: float = key(5.0e5, doc="normal contact spring stiffness (Eq. 4)", unit="N/m", gt=0, le=1e12)
+    k_s: float = key(1.5e5, doc="tangential contact spring stiffness", unit="N/m", ge=0, le=1e12)
+    eta_n: float = key(2.0e3, doc="normal dashpot coefficient", unit="N s/m", ge=0, le=1e12)
+    eta_s: float = key(6.0e2, doc="tangential dashpot coefficient", unit="N s/m", ge=0, le=1e12)
+    mu: float = key(0.5, doc="Coulomb limit of the tangential spring, |e_s| <= mu e_n", ge=0, le=10)
+    substeps: int | str = key(AUTO, doc="DEM substeps per flow step: a count, or 'auto' (flow dt / dem.dt, rounded up)")
+
+    def check(self, path, given):
+        if isinstance(self.substeps, str) and self.substeps != AUTO:
+            raise SceneError(join(path, "substeps"), self.substeps, "allowed 'auto' or an integer 1 <= substeps <= 100000")
+        if isinstance(self.substeps, int) and not 1 <= self.substeps <= 100000:
+            raise SceneError(join(path, "substeps"), self.substeps, "allowed 'auto' or an integer 1 <= substeps <= 100000")
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    duration: float = key(doc="simulated time to run (the CLI's --duration overrides it)", unit="s", gt=0, le=1e9)
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    snapshot_interval: float | None = key(None, doc="time between snapshots of the fields (default: run.duration / 10); "
+                                                    "the first is at t = 0", unit="s", gt=0)
+    fields: tuple[str, ...] = key(SNAPSHOT_FIELDS, doc="fields in each snapshot", choices=SNAPSHOT_FIELDS, min_items=1)
+    diagnostics_interval: float | None = key(None, doc="time between diagnostics rows (default: snapshot_interval)",
+                                             unit="s", gt=0)
+    checkpoint_interval: float = key(0.0, doc="time between checkpoints; 0 = none (checkpoints are not implemented "
+                                              "yet: only 0 is accepted)", unit="s", ge=0, le=0)
+
+    def check(self, path, given):
+        if len(set(self.fields)) != len(self.fields):
+            raise SceneError(join(path, "fields"), self.fields, "lists a field twice")

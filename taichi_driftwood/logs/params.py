@@ -1,0 +1,88 @@
+"""DEM parameters of the logs (MODEL.md section 1) and the stable time step.
+
+The defaults are the paper's constants (Eq. 4 and its text); the choices the paper leaves open
+(Coulomb friction, no tension, bed friction, capacities) are documented in docs/logs.md.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .shapes import LogShape
+
+LOOP_STRATEGIES = ("auto", "serial", "parallel")
+
+# Effective masses of the stiffest two-body contact modes, as multiples of the smallest element mass
+# m: two free spheres pressed together (m/2) and two free spheres sheared with their own spin free
+# (each contributes 1/m + r^2/I_p = 3.5/m with I_p = m d^2/10, hence m/7).
+NORMAL_MODE_MASS_FRACTION = 1.0 / 2.0
+TANGENTIAL_MODE_MASS_FRACTION = 1.0 / 7.0
+
+
+@dataclass(frozen=True)
+class DemParams:
+    """Constants of the log model. Units: SI (m, s, kg, N)."""
+
+    dt: float = 5.0e-4                 # time step [s] (paper)
+    k_n: float = 5.0e5                 # normal spring stiffness [N/m] (paper, Eq. 4)
+    k_s: float = 1.5e5                 # tangential spring stiffness [N/m] (paper, Eq. 4)
+    eta_n: float = 2.0e3               # normal dashpot [N s/m] (paper, Eq. 4)
+    eta_s: float = 6.0e2               # tangential dashpot [N s/m] (paper, Eq. 4)
+    mu: float = 0.5                    # Coulomb friction, wood on wood / concrete (our choice)
+    no_tension: bool = True            # contacts never pull (Cundall); off only for exact tests
+    C_D: float = 1.0                   # drag coefficient of an element (paper)
+    C_M: float = 0.5                   # added-mass coefficient (paper)
+    rho_w: float = 1000.0              # water density [kg/m3]
+    g: float = 9.81                    # gravity [m/s2]
+    mu_bed: float = 0.6                # Coulomb friction on the bed of a grounded element (our choice)
+    bed_slip_speed: float = 0.01       # speed [m/s] below which bed friction is regularised
+    contact_capacity: int = 16         # contacts (elements + obstacles) one element can hold
+    bucket_capacity: int | None = None  # elements one hash bucket can hold; None: from the shapes
+    loop: str = "auto"                 # "serial": one kernel runs all substeps; "parallel": one launch
+                                       # per substep; "auto": serial on cpu below serial_max_elements
+    serial_max_elements: int = 4000    # crossover measured by benchmarks/bench_dem.py (2-core cpu)
+
+    def __post_init__(self):
+        positive = ("dt", "k_n", "k_s", "C_M", "rho_w", "g", "bed_slip_speed")
+        for name in positive:
+            if not getattr(self, name) > 0:
+                raise ValueError(f"DemParams.{name} = {getattr(self, name)} must be > 0")
+        for name in ("eta_n", "eta_s", "mu", "C_D", "mu_bed"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"DemParams.{name} = {getattr(self, name)} must be >= 0")
+        if self.contact_capacity < 1:
+            raise ValueError(f"DemParams.contact_capacity = {self.contact_capacity} must be >= 1")
+        if self.bucket_capacity is not None and self.bucket_capacity < 1:
+            raise ValueError(f"DemParams.bucket_capacity = {self.bucket_capacity} must be >= 1")
+        if self.loop not in LOOP_STRATEGIES:
+            raise ValueError(f"DemParams.loop = {self.loop!r}: allowed values are {LOOP_STRATEGIES}")
+        # The regularised bed friction acts as a dashpot mu_bed N / bed_slip_speed; with N at most
+        # the element's weight it stays explicit-stable when it removes at most the slip speed per step.
+        slowest = self.mu_bed * self.g * self.dt
+        if self.bed_slip_speed < slowest:
+            raise ValueError(f"DemParams.bed_slip_speed = {self.bed_slip_speed} m/s must be >= "
+                             f"mu_bed g dt = {slowest:.3g} m/s for a stable bed friction")
+
+
+def damped_oscillator_dt(stiffness: float, damping: float, mass: float) -> float:
+    """Largest stable explicit step of a damped linear oscillator: (2/omega)(sqrt(1+zeta^2) - zeta)."""
+    omega = math.sqrt(stiffness / mass)
+    zeta = damping / (2.0 * math.sqrt(stiffness * mass))
+    return 2.0 / omega * (math.sqrt(1.0 + zeta * zeta) - zeta)
+
+
+def stable_dt(params: DemParams, shapes: list[LogShape]) -> float:
+    """Stable time step bound [s] of the contact law for the smallest element among ``shapes``.
+
+    The stiffest modes are two free elements of the smallest mass, in normal and in tangential
+    contact (see the mass fractions above); rigid logs of several elements only add mass.
+    """
+    from .shapes import reference_log
+
+    smallest = min(float(reference_log(shape, params).masses.min()) for shape in shapes)
+    normal = damped_oscillator_dt(params.k_n, params.eta_n, NORMAL_MODE_MASS_FRACTION * smallest)
+    tangential = damped_oscillator_dt(params.k_s, params.eta_s, TANGENTIAL_MODE_MASS_FRACTION * smallest)
+    return min(normal, tangential)
