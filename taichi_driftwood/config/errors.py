@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import json
+
 
 def fmt(value) -> str:
     """A value as the user would write it in TOML, shortened to one readable line."""
+    if type(value).__module__ == "numpy" and hasattr(value, "tolist"):  # NumPy scalar or array
+        value = value.tolist()
     if isinstance(value, bool):
         text = "true" if value else "false"
     elif isinstance(value, str):
-        text = repr(value)
+        text = json.dumps(value)
     elif isinstance(value, dict):
         text = "{" + ", ".join(f"{k} = {fmt(v)}" for k, v in value.items()) + "}"
     elif isinstance(value, (list, tuple)):
@@ -16,7 +20,8 @@ def fmt(value) -> str:
     else:
         text = repr(value)
     text = " ".join(text.split())
-    return text if len(text) <= 60 else text[:57] + "..."
+    limit = 200 if isinstance(value, str) else 60  # file names stay whole; long tables are cut
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 class SceneError(ValueError):

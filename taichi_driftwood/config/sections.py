@@ -10,6 +10,7 @@ import re
 from dataclasses import dataclass
 from typing import ClassVar
 
+from ..flow.params import Limiter, Turbulence
 from .errors import SceneError
 from .presets import PRESETS
 from .spec import REQUIRED, join, key
@@ -21,7 +22,7 @@ AUTO = "auto"
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class SceneInfo:
     name: str = key(doc="name of the scene; the result is written to OUT/<name>.h5 (letters, digits, _ . -)")
     description: str = key("", doc="free text, stored with the result")
@@ -32,20 +33,20 @@ class SceneInfo:
                              "must start with a letter or digit and hold only letters, digits, '_', '.', '-'")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class NumericsConfig:
     preset: str = key("balanced", doc="named set of numerical defaults (issue 6); keys written in the scene win",
                       choices=tuple(PRESETS))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class RuntimeConfig:
     arch: str = key("cpu", doc="Taichi backend (the CLI's --arch overrides it)", choices=("cpu", "cuda", "vulkan", "gpu"))
     precision: str = key("f64", doc="float type of every real field (--precision overrides it)", choices=("f64", "f32"))
     threads: int | None = key(None, doc="CPU threads (default: all cores)", ge=1, le=1024)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class GridConfig:
     KINDS: ClassVar = {
         "straight": {"length": REQUIRED, "width": REQUIRED, "ds": REQUIRED, "nj": REQUIRED, "heading_deg": 0.0},
@@ -87,7 +88,7 @@ class GridConfig:
             raise SceneError(join(path, "angle_deg"), self.angle_deg, "a bend must turn; use kind = 'straight'")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class PointBarConfig:
     side: str = key(doc="bank the bar leans on (eta_max is the inner bank of a left-turning bend)", choices=BANKS)
     height: float = key(doc="bar crest above the sloping bed", unit="m", gt=0, le=100)
@@ -101,7 +102,7 @@ class PointBarConfig:
             raise SceneError(join(path, "s_end"), self.s_end, f"must exceed s_start = {self.s_start:g} m")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class BedConfig:
     slope: float = key(0.0, doc="bed slope down the centreline (drop per metre); with bed.file only the default "
                                 "normal-depth slope", ge=-0.5, le=0.5)
@@ -122,18 +123,18 @@ class BedConfig:
             raise SceneError(join(path, "manning"), self.manning, "give bed.manning or bed.manning_file, not both")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class FlowConfig:
     order: int = key(2, doc="accuracy: 1 = first order (Euler), 2 = second order in space and time (SSP-RK2, limited)",
                      choices=(1, 2))
     courant: float = key(0.45, doc="Courant number of the CFL time step", gt=0, le=1)
     limiter: str = key("minmod", doc="slope limiter of the second-order reconstruction",
-                       choices=("minmod", "mc", "van_leer", "superbee"))
+                       choices=tuple(m.value for m in Limiter))
     h_dry: float = key(1e-6, doc="depth below which a cell counts as dry", unit="m", gt=0, le=0.1)
-    turbulence: str = key("none", doc="depth-averaged Reynolds stresses", choices=("none", "zero_equation"))
+    turbulence: str = key("none", doc="depth-averaged Reynolds stresses", choices=tuple(m.value for m in Turbulence))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class BoundaryConfig:
     KINDS: ClassVar = {
         "wall": {},
@@ -176,7 +177,7 @@ class BoundaryConfig:
         return float(np.interp(t, ts, qs))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class BoundariesConfig:
     xi_min: BoundaryConfig = key(BoundaryConfig(), doc="inlet section (i = 0)")
     xi_max: BoundaryConfig = key(BoundaryConfig(), doc="outlet section (i = ni)")
@@ -187,7 +188,7 @@ class BoundariesConfig:
         return getattr(self, name)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class InitialConfig:
     KINDS: ClassVar = {"dry": {}, "still": {"level": REQUIRED}, "uniform": {"discharge": None},
                        "file": {"file": REQUIRED}}
@@ -199,7 +200,7 @@ class InitialConfig:
     file: str | None = key(None, doc="file: .npz/.h5 arrays h, u, v of shape (ni, nj); relative to the scene file")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class PierConfig:
     KIND_KEY: ClassVar = "shape"
     KINDS: ClassVar = {"circle": {"diameter": REQUIRED},
@@ -242,7 +243,7 @@ class PierConfig:
         return abs(self.length * math.sin(a)) + abs(self.width * math.cos(a))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ForestConfig:
     s_start: float = key(doc="centreline distance where the patch starts", unit="m", ge=0)
     s_end: float = key(doc="centreline distance where the patch ends", unit="m", gt=0)
@@ -268,7 +269,7 @@ class ForestConfig:
         return self.diameter / self.spacing ** 2
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ReleaseConfig:
     seed: int = key(0, doc="seed of the random release positions and angles", ge=0, le=2**63 - 1)
     s_start: float = key(doc="release region: start, centreline distance from the inlet", unit="m", ge=0)
@@ -285,7 +286,7 @@ class ReleaseConfig:
             raise SceneError(join(path, "eta_to"), self.eta_to, f"must exceed eta_from = {self.eta_from:g}")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class LogsConfig:
     count: int = key(doc="number of logs", ge=0, le=1_000_000)
     lengths: tuple[float, ...] = key(doc="log lengths, assigned in turn (log k gets lengths[k mod len])", unit="m",
@@ -318,7 +319,7 @@ class LogsConfig:
         return self.lengths[k % len(self.lengths)]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class DemConfig:
     dt: float = key(5e-4, doc="DEM time step (the paper's 5e-4 s)", unit="s", gt=0, le=0.1)
     k_n: float = key(5.0e5, doc="normal contact spring stiffness (Eq. 4)", unit="N/m", gt=0, le=1e12)
@@ -326,7 +327,8 @@ class DemConfig:
     eta_n: float = key(2.0e3, doc="normal dashpot coefficient", unit="N s/m", ge=0, le=1e12)
     eta_s: float = key(6.0e2, doc="tangential dashpot coefficient", unit="N s/m", ge=0, le=1e12)
     mu: float = key(0.5, doc="Coulomb limit of the tangential spring, |e_s| <= mu e_n", ge=0, le=10)
-    substeps: int | str = key(AUTO, doc="DEM substeps per flow step: a count, or 'auto' (flow dt / dem.dt, rounded up)")
+    substeps: int | str = key(AUTO, doc="DEM substeps per flow step: a count, or 'auto' (flow dt / dem.dt, rounded up)",
+                                allowed="'auto' or 1 <= substeps <= 100000")
 
     def check(self, path, given):
         if isinstance(self.substeps, str) and self.substeps != AUTO:
@@ -335,12 +337,12 @@ class DemConfig:
             raise SceneError(join(path, "substeps"), self.substeps, "allowed 'auto' or an integer 1 <= substeps <= 100000")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class RunConfig:
     duration: float = key(doc="simulated time to run (the CLI's --duration overrides it)", unit="s", gt=0, le=1e9)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class OutputConfig:
     snapshot_interval: float | None = key(None, doc="time between snapshots of the fields (default: run.duration / 10); "
                                                     "the first is at t = 0", unit="s", gt=0)

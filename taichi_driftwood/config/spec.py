@@ -32,9 +32,10 @@ REQUIRED = _Required()
 
 
 def key(default=MISSING, *, doc: str, unit: str = "", gt=None, ge=None, lt=None, le=None, choices=None,
-        min_items: int | None = None):
-    """A scene key: a dataclass field carrying its documentation, unit and allowed range."""
-    md = dict(doc=doc, unit=unit, gt=gt, ge=ge, lt=lt, le=le, choices=choices, min_items=min_items)
+        min_items: int | None = None, allowed: str | None = None):
+    """A scene key: a dataclass field carrying its documentation, unit and allowed range (``allowed``:
+    the range in words where a section's ``check`` enforces it)."""
+    md = dict(doc=doc, unit=unit, gt=gt, ge=ge, lt=lt, le=le, choices=choices, min_items=min_items, allowed=allowed)
     return field(default=default, metadata=md)
 
 
@@ -140,7 +141,7 @@ def parse_section(cls, table, path: str):
     for given in table:
         if given not in names:
             close = difflib.get_close_matches(given, names, n=1, cutoff=0.6)
-            hint = f"did you mean {close[0]!r}?" if close else f"keys here: {', '.join(names)}"
+            hint = f"did you mean {fmt(close[0])}?" if close else f"keys here: {', '.join(names)}"
             raise SceneError(join(path, given), table[given], f"unknown key; {hint}")
     hints = typing.get_type_hints(cls)
     values = {}

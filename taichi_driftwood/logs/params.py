@@ -86,3 +86,13 @@ def stable_dt(params: DemParams, shapes: list[LogShape]) -> float:
     normal = damped_oscillator_dt(params.k_n, params.eta_n, NORMAL_MODE_MASS_FRACTION * smallest)
     tangential = damped_oscillator_dt(params.k_s, params.eta_s, TANGENTIAL_MODE_MASS_FRACTION * smallest)
     return min(normal, tangential)
+
+
+@dataclass(frozen=True)
+class DemFeatures:
+    """Terms compiled into the log step (``ti.static``): a scene pays only for what it has.
+    Obstacle kinds are compiled in from the obstacles themselves."""
+
+    drag: bool = True           # Eq. 1, from the per-element flow velocity
+    grounding: bool = False     # bed friction where the depth is below the draft (docs/logs.md)
+    log_contacts: bool = True   # element-element contacts between different logs (Eq. 4)

@@ -1,0 +1,98 @@
+"""The one builder: a validated :class:`~taichi_driftwood.config.Scene` -> a ready :class:`Simulation`.
+
+The CLI, the demos, the tests and the benchmarks all build through here, so a parameter lives in the
+scene file and nowhere else. Order: geometry (NumPy: grid, bed, roughness, piers and trees on the
+cells) -> flow solver with its boundaries and drag -> initial state -> logs and coupling (when the
+scene has logs) -> Simulation. Output writers are added by :func:`add_output`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .config import Scene, make_geometry
+from .config.consistency import inflow_discharge
+from .config.geometry import Geometry, _cell_array, pier_width_cell, tree_density_cell
+from .flow import FlowDrag, FlowParams, FlowSolver, initial
+from .flow.boundaries import SIDES, BoundarySpec
+from .simulation import Simulation, TimeInterval
+
+
+def flow_params(scene: Scene) -> FlowParams:
+    f = scene.flow
+    return FlowParams(order=f.order, courant=f.courant, limiter=f.limiter, h_dry=f.h_dry, turbulence=f.turbulence)
+
+
+def boundary_specs(scene: Scene) -> dict[str, BoundarySpec]:
+    specs = {}
+    for side in SIDES:
+        bc = scene.boundary.side(side)
+        slope = bc.slope if bc.slope is not None else (scene.bed.slope if bc.kind == "normal_depth" else None)
+        specs[side] = BoundarySpec(bc.kind, discharge=bc.discharge, hydrograph=bc.hydrograph, stage=bc.stage,
+                                   slope=slope)
+    return specs
+
+
+def flow_drag(scene: Scene, geometry: Geometry) -> FlowDrag | None:
+    """Piers (F_b) and trees (F_v) on the cells; None when the scene has neither (no drag code compiled)."""
+    if not scene.pier and not scene.forest:
+        return None
+    # One C_D per term in the solver: the scene's piers (or patches) must agree, checked here.
+    c_db = {p.C_D for p in scene.pier} or {1.0}
+    c_dv = {p.C_D for p in scene.forest} or {1.0}
+    if len(c_db) > 1 or len(c_dv) > 1:
+        raise ValueError("piers (or forest patches) with different C_D are not supported yet")
+    return FlowDrag(pier_width_cell=pier_width_cell(geometry.grid, scene.pier) if scene.pier else None,
+                    C_Db=c_db.pop(),
+                    tree_density_cell=tree_density_cell(geometry.grid, scene.forest) if scene.forest else None,
+                    C_Dv=c_dv.pop())
+
+
+def initial_state(scene: Scene, geometry: Geometry):
+    """(h, u, v) numpy arrays (ni, nj) of the [initial] section."""
+    init, grid = scene.initial, geometry.grid
+    if init.kind == "dry":
+        return initial.dry(grid)
+    if init.kind == "still":
+        return initial.still_water(grid, geometry.z_bed, init.level)
+    if init.kind == "uniform":
+        q = init.discharge if init.discharge is not None else inflow_discharge(scene, 0.0)
+        return initial.uniform_flow(grid, geometry.z_bed, geometry.manning, q, scene.bed.slope)
+    return tuple(_cell_array(init.file, (name,), "initial.file", grid.shape) for name in ("h", "u", "v"))
+
+
+def build_flow(scene: Scene, geometry: Geometry) -> FlowSolver:
+    flow = FlowSolver(geometry.grid, geometry.z_bed, geometry.manning, flow_params(scene),
+                      boundaries=boundary_specs(scene), drag=flow_drag(scene, geometry))
+    flow.set_state(*initial_state(scene, geometry), time=0.0)
+    return flow
+
+
+def build_logs(scene: Scene, geometry: Geometry, flow: FlowSolver):
+    """(logs, coupling) for a scene with [logs]: written with the coupling (issue 4)."""
+    raise NotImplementedError("scenes with [logs] cannot be run yet: the log builder is written with the coupling "
+                              "(issue 4); remove [logs] to run the flow alone")
+
+
+def build_simulation(scene: Scene, *, geometry: Geometry | None = None, with_logs: bool = True) -> Simulation:
+    """Everything a scene describes, ready to run (Taichi must be initialised: runtime.init)."""
+    geometry = geometry if geometry is not None else make_geometry(scene)
+    flow = build_flow(scene, geometry)
+    logs = coupling = None
+    if with_logs and scene.has_logs:
+        logs, coupling = build_logs(scene, geometry, flow)
+    return Simulation(flow, logs=logs, coupling=coupling, name=scene.name, scene=scene, geometry=geometry)
+
+
+def add_output(sim: Simulation, out_dir: str | Path, *, overwrite: bool = False, xdmf: bool = True):
+    """The HDF5 result OUT/<name>.h5 (and .xdmf) on the [output] schedules; returns the open result."""
+    from .output.hdf5 import HDF5Result, result_path
+    from .runtime import active
+    scene = sim.scene
+    settings = active() or {}
+    result = HDF5Result(result_path(out_dir, scene.name), sim.geometry, scene=scene, fields=scene.output.fields,
+                        overwrite=overwrite, xdmf=xdmf,
+                        attrs={"arch": settings.get("arch", ""), "precision": settings.get("precision", "")})
+    sim.add_writer("hdf5_snapshots", result.snapshot_writer(), TimeInterval(scene.output.snapshot_interval))
+    sim.add_writer("hdf5_diagnostics", result.diagnostics_writer(), TimeInterval(scene.output.diagnostics_interval))
+    return result

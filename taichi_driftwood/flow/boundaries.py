@@ -1,0 +1,122 @@
+"""Boundary conditions per side, imposed through ghost states at the boundary faces.
+
+Sides: ``xi_min`` (inlet section), ``xi_max`` (outlet section), ``eta_min`` and ``eta_max`` (banks).
+Every boundary face sees the cell inside it and a ghost state built from that cell and the side's
+:class:`BoundarySpec`; the ghost has the inside cell's bed, so the hydrostatic reconstruction is exact
+there. Kinds:
+
+- WALL: slip wall; ghost = inside state with the normal velocity mirrored; the mass flux is exactly 0.
+- INFLOW_DISCHARGE: discharge Q(t) [m3/s] into the domain, constant or a hydrograph table (t, Q)
+  interpolated linearly (held constant outside the table), spread across the section by conveyance,
+  q_j = Q K_j / sum_k(K_k L_k) with K_j = h_j^(5/3) / n_j of the inside cell (uniform over a dry
+  section). The ghost depth is the inside depth (exact for uniform flow, sub- or supercritical), but at
+  least half the critical depth of q_j, so that a dry inlet fills (inflow Froude numbers up to
+  2^(3/2) = 2.8 keep their depth); its velocity q_j / h_ghost is normal to the face; the face flux is
+  the ghost's physical flux, so the mass flux is q_j.
+- STAGE: fixed water level [m]; ghost depth max(0, stage - z_b), inside velocity.
+- FREE: transmissive; ghost = inside state.
+- NORMAL_DEPTH: the water level whose Manning conveyance at the given bed ``slope`` carries the
+  section's outgoing discharge, sqrt(S) sum_k L_k (z_s - z_k)_+^(5/3) / n_k = Q_section; then as STAGE.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+import taichi as ti
+
+SIDES = ("xi_min", "xi_max", "eta_min", "eta_max")
+
+
+class BoundaryKind(str, Enum):
+    WALL = "wall"
+    INFLOW_DISCHARGE = "inflow_discharge"
+    STAGE = "stage"
+    FREE = "free"
+    NORMAL_DEPTH = "normal_depth"
+
+
+@dataclass(frozen=True)
+class BoundarySpec:
+    kind: BoundaryKind = BoundaryKind.WALL
+    discharge: float | None = None  # [m3/s] constant inflow
+    hydrograph: tuple[tuple[float, float], ...] | None = None  # ((t [s], Q [m3/s]), ...), t increasing
+    stage: float | None = None  # [m] water level
+    slope: float | None = None  # bed slope [-] for the normal depth
+
+    def __post_init__(self):
+        try:
+            object.__setattr__(self, "kind", BoundaryKind(self.kind))
+        except ValueError:
+            raise ValueError(f"boundary kind = {self.kind!r}: allowed values are {[k.value for k in BoundaryKind]}") from None
+        kind = self.kind
+        if kind is BoundaryKind.INFLOW_DISCHARGE:
+            if (self.discharge is None) == (self.hydrograph is None):
+                raise ValueError("inflow_discharge boundary: give exactly one of discharge [m3/s] or hydrograph ((t, Q), ...)")
+            if self.discharge is not None and not self.discharge >= 0:
+                raise ValueError(f"inflow discharge = {self.discharge}: must be >= 0 m3/s")
+            if self.hydrograph is not None:
+                table = np.asarray(self.hydrograph, dtype=np.float64)
+                if table.ndim != 2 or table.shape[1] != 2 or table.shape[0] < 1:
+                    raise ValueError("hydrograph: must be a table of (t [s], Q [m3/s]) rows")
+                if np.any(np.diff(table[:, 0]) <= 0) or np.any(table[:, 1] < 0):
+                    raise ValueError("hydrograph: times must increase and discharges be >= 0")
+                object.__setattr__(self, "hydrograph", tuple(map(tuple, table.tolist())))
+        if kind is BoundaryKind.STAGE and self.stage is None:
+            raise ValueError("stage boundary: give the water level stage [m]")
+        if kind is BoundaryKind.NORMAL_DEPTH and not (self.slope is not None and self.slope > 0):
+            raise ValueError(f"normal_depth boundary: slope = {self.slope} must be > 0")
+
+    @classmethod
+    def wall(cls) -> "BoundarySpec":
+        return cls(BoundaryKind.WALL)
+
+    @classmethod
+    def free(cls) -> "BoundarySpec":
+        return cls(BoundaryKind.FREE)
+
+    @classmethod
+    def inflow(cls, discharge: float | None = None, hydrograph=None) -> "BoundarySpec":
+        return cls(BoundaryKind.INFLOW_DISCHARGE, discharge=discharge, hydrograph=hydrograph)
+
+    @classmethod
+    def fixed_stage(cls, stage: float) -> "BoundarySpec":
+        return cls(BoundaryKind.STAGE, stage=stage)
+
+    @classmethod
+    def normal_depth(cls, slope: float) -> "BoundarySpec":
+        return cls(BoundaryKind.NORMAL_DEPTH, slope=slope)
+
+    def discharge_at(self, t: float) -> float:
+        """Inflow discharge Q(t) [m3/s]; 0 for kinds other than INFLOW_DISCHARGE."""
+        if self.kind is not BoundaryKind.INFLOW_DISCHARGE:
+            return 0.0
+        if self.discharge is not None:
+            return float(self.discharge)
+        table = np.asarray(self.hydrograph)
+        return float(np.interp(t, table[:, 0], table[:, 1]))
+
+
+def complete(boundaries: dict | None) -> tuple[BoundarySpec, ...]:
+    """The four sides' specs in SIDES order; a side not named is a wall."""
+    boundaries = dict(boundaries or {})
+    unknown = set(boundaries) - set(SIDES)
+    if unknown:
+        raise ValueError(f"boundaries: unknown sides {sorted(unknown)}; allowed sides are {list(SIDES)}")
+    return tuple(boundaries.get(side, BoundarySpec.wall()) for side in SIDES)
+
+
+# --- pointwise boundary physics -------------------------------------------------------------------
+
+@ti.func
+def conveyance(h, manning, h_dry):
+    """Manning conveyance per unit width and unit sqrt(slope), h^(5/3) / n [m^2/s] (floored at h_dry)."""
+    return ti.max(h, h_dry) ** (5.0 / 3.0) / manning
+
+
+@ti.func
+def critical_depth(q, g):
+    """Depth [m] at which unit discharge q [m2/s] flows at Froude number 1: (q^2 / g)^(1/3)."""
+    return (q * q / g) ** (1.0 / 3.0)

@@ -1,0 +1,628 @@
+"""FlowSolver: depth-averaged shallow water on the boundary-fitted grid (MODEL.md sections 3-4).
+
+Godunov-type finite volumes on the curvilinear quadrilateral cells. The unknowns are the Cartesian
+conserved variables (h, hu, hv) per cell; through every face the flux is an HLLC flux in the frame of
+the face normal, times the face length, and a cell changes by the sum of its face fluxes divided by
+its area. This is the integral form of Eqs. 11-13: the cell area is 1/J and the flux through a xi-face
+is the contravariant flux (U h / J, U Q^xi / J, ...) integrated over one cell in eta (docs/flow.md).
+
+Bed slope source: the hydrostatic reconstruction of Audusse et al. (2004) (well-balanced, positive);
+at second order with their centred source term, written per face so that a cell at rest gets exactly
+zero (see ``_interior_flux``). Sources of Eqs. 14-17 are semi-implicit and applied once per step after
+the transport; the log reaction F_w is explicit and exact.
+
+One stage is one kernel of three top-level loops (xi-face fluxes, eta-face fluxes, cell update with
+sources) plus one serial loop over the boundary sections; order 1 is one stage per step, order 2 two
+(SSP-RK2, Heun). Per step the host reads back one small diagnostics field.
+"""
+
+
+import math
+
+import numpy as np
+import taichi as ti
+
+from ..grid import Grid
+from .boundaries import SIDES, BoundaryKind, BoundarySpec, complete, conveyance, critical_depth
+from .diagnostics import DIAG_CLIPPED, DIAG_COURANT, DIAG_SIDE_FLUX, DIAG_SIZE, VolumeLedger
+from .params import FlowDrag, FlowParams, Order, Turbulence
+from .reconstruction import hydrostatic_depths, limited_slope
+from .riemann import hllc_flux, physical_flux, wall_flux
+from .sources import (eddy_viscosity, implicit_resistance, manning_resistance, pier_resistance,
+                      vegetation_resistance)
+
+XI_MIN, XI_MAX, ETA_MIN, ETA_MAX = range(4)  # side indices, in SIDES order
+INWARD_SIGN = (1.0, -1.0, 1.0, -1.0)  # face normal (towards +i or +j) . inward normal, per side
+INWARD_STEP = ((1, 0), (-1, 0), (0, 1), (0, -1))  # (di, dj) from a boundary cell to the next inside
+INWARD_STEP_SIGN = (1, -1, 1, -1)  # INWARD_STEP along the side's index axis
+AXIS_OF_SIDE = ((1, 0), (1, 0), (0, 1), (0, 1))  # index axis normal to each side
+SIDE_OF_STEP = {(1, 0, -1): XI_MIN, (1, 0, 1): XI_MAX, (0, 1, -1): ETA_MIN, (0, 1, 1): ETA_MAX}  # side crossed
+HEUN_WEIGHT = 0.5  # SSP-RK2: u_new = (u0 + (u1 + dt L(u1))) / 2
+BISECTION_STEPS = 60  # normal-depth water level: bracket halvings (below f64 round-off)
+BRACKET_DOUBLINGS = 40  # normal-depth water level: doublings of the first 1 m bracket
+INFLOW_WETTING_FRACTION = 0.5  # inflow ghost depth >= this x critical depth (fills a dry inlet; Fr <= 2.8)
+FLUX_SIZE = 5  # per face: mass flux, momentum to the minus cell (2), momentum to the plus cell (2)
+
+
+class CourantError(RuntimeError):
+    """step(dt) exceeded FlowParams.courant_limit; the state was restored to the start of the step."""
+
+
+@ti.data_oriented
+class FlowSolver:
+    """Shallow-water flow on a :class:`~taichi_driftwood.grid.Grid`.
+
+    Parameters
+    ----------
+    grid : the boundary-fitted grid (never changes).
+    z_bed : (ni, nj) bed elevation at cell centres [m].
+    manning : (ni, nj) or float, Manning n [s/m^(1/3)].
+    params : numerics and fluid constants.
+    boundaries : {side: BoundarySpec}; sides not named are walls.
+    drag : piers and trees (MODEL.md Eq. 17); a term is compiled in only if present.
+
+    Sign convention of ``log_force`` (2-vector field, (ni, nj), [N/m2]): the force the logs exert ON
+    the water per unit bed area (the reaction -F_w of Eq. 16). ``step(dt)`` adds
+    ``dt * log_force / rho`` to (hu, hv) in every wet cell after the other sources, so the water in a
+    cell of area A gains exactly ``dt * A * log_force`` of momentum [N s].
+
+    Time step: ``stable_dt()`` gives ``courant / max_rate`` with the cell rate (index-space signal speed)
+    |U| + c |grad xi| + |V| + c |grad eta| of Eq. 10 (plus the diffusion rate of the eddy viscosity),
+    over the cells and the boundary ghost states. ``step(dt)`` measures the same Courant number on
+    every stage it runs, stores the maximum in ``max_courant`` and, above ``params.courant_limit``
+    (or on NaN), restores the state of the start of the step and raises :class:`CourantError`.
+    """
+
+    def __init__(self, grid: Grid, z_bed, manning, params: FlowParams | None = None,
+                 boundaries: dict[str, BoundarySpec] | None = None, drag: FlowDrag | None = None):
+        self.grid = grid
+        self.params = params if params is not None else FlowParams()
+        self.boundaries = complete(boundaries)
+        self.kinds = tuple(spec.kind for spec in self.boundaries)
+        self.drag = drag if drag is not None else FlowDrag()
+        ni, nj = self.ni, self.nj = grid.shape
+        shape = (ni, nj)
+        self.faces_per_side = (nj, nj, ni, ni)  # in SIDES order
+        self.faces_across = (ni, ni, nj, nj)  # cells from each side to the opposite one
+        z_bed = _cell_array(z_bed, shape, "z_bed")
+        manning = _cell_array(manning, shape, "manning")
+        if np.any(manning <= 0):
+            raise ValueError("manning: n must be > 0 s/m^(1/3) in every cell")
+        self.has_piers = self.drag.has_piers
+        self.has_trees = self.drag.has_trees
+        self.has_turbulence = self.params.turbulence is Turbulence.ZERO_EQUATION
+        self.second_order = self.params.order is Order.SECOND
+        self.has_sections = any(k in (BoundaryKind.INFLOW_DISCHARGE, BoundaryKind.NORMAL_DEPTH) for k in self.kinds)
+
+        # --- model: never changes -------------------------------------------------------------
+        self.z_bed = _field_from(z_bed)  # bed elevation [m]
+        self.manning = _field_from(manning)  # Manning n [s/m^(1/3)]
+        self.area_cell = _field_from(grid.area_cell)  # [m2]
+        self.metric_cell = ti.Vector.field(4, float, shape)  # (xi_x, xi_y, eta_x, eta_y) [1/m]
+        self.metric_cell.from_numpy(np.stack([grid.xi_x, grid.xi_y, grid.eta_x, grid.eta_y], axis=-1))
+        self.length_xiface = _field_from(grid.length_xiface)  # [m]
+        self.normal_xiface = ti.Vector.field(2, float, (ni + 1, nj))  # unit, towards +i
+        self.normal_xiface.from_numpy(grid.normal_xiface)
+        self.length_etaface = _field_from(grid.length_etaface)
+        self.normal_etaface = ti.Vector.field(2, float, (ni, nj + 1))  # unit, towards +j
+        self.normal_etaface.from_numpy(grid.normal_etaface)
+        if self.has_piers:
+            self.pier_width_cell = _field_from(_cell_array(self.drag.pier_width_cell, shape, "pier_width_cell"))  # [m]
+        if self.has_trees:
+            self.tree_density_cell = _field_from(_cell_array(self.drag.tree_density_cell, shape, "tree_density_cell"))  # [1/m]
+        self.side_constant = ti.field(float, len(SIDES))  # STAGE: level [m]; NORMAL_DEPTH: sqrt(slope)
+        self.side_constant.from_numpy(np.array([_side_constant(spec) for spec in self.boundaries]))
+
+        # --- state: evolves ----------------------------------------------------------------------
+        self.h = ti.field(float, shape)  # depth [m]
+        self.hu = ti.field(float, shape)  # unit discharge x [m2/s]
+        self.hv = ti.field(float, shape)  # unit discharge y [m2/s]
+        self.log_force = ti.Vector.field(2, float, shape)  # force of the logs on the water [N/m2]
+        self.time = 0.0  # [s]
+        self.max_courant = 0.0  # of the last step
+        self.ledger = VolumeLedger()
+
+        # --- work space ----------------------------------------------------------------------------
+        self.h_start = ti.field(float, shape)  # state at the start of the step (Heun, and restore)
+        self.hu_start = ti.field(float, shape)
+        self.hv_start = ti.field(float, shape)
+        self.flux_xiface = ti.Vector.field(FLUX_SIZE, float, (ni + 1, nj))  # times face length
+        self.flux_etaface = ti.Vector.field(FLUX_SIZE, float, (ni, nj + 1))
+        self.side_value = ti.field(float, len(SIDES))  # INFLOW: Q / sum(K L) [1/m]; NORMAL_DEPTH, STAGE: level [m]
+        self.side_value.from_numpy(np.array([spec.stage if spec.kind is BoundaryKind.STAGE else 0.0
+                                             for spec in self.boundaries]))
+        self.step_diag = ti.field(float, DIAG_SIZE)
+        self.max_rate = ti.field(float, ())
+
+    # ===================================================================================== public API
+
+    def set_state(self, h, u, v, time: float | None = None) -> None:
+        """Set depth [m] and velocity [m/s] (numpy (ni, nj) each); resets the volume ledger."""
+        h = _cell_array(h, (self.ni, self.nj), "h")
+        self.set_conserved(h, h * _cell_array(u, h.shape, "u"), h * _cell_array(v, h.shape, "v"), time)
+
+    def set_conserved(self, h, hu, hv, time: float | None = None) -> None:
+        """Set depth [m] and unit discharges [m2/s]; resets the volume ledger."""
+        shape = (self.ni, self.nj)
+        h, hu, hv = (_cell_array(a, shape, name) for a, name in ((h, "h"), (hu, "hu"), (hv, "hv")))
+        if np.any(h < 0):
+            raise ValueError("h: depths must be >= 0 m")
+        self.h.from_numpy(h)
+        self.hu.from_numpy(hu)
+        self.hv.from_numpy(hv)
+        if time is not None:
+            self.time = float(time)
+        self.ledger = VolumeLedger()
+        self.max_courant = 0.0
+
+    def get_state(self) -> dict:
+        """Copy of the state as numpy arrays: h, u, v, z_s, hu, hv (ni, nj); time; ledger (for restore)."""
+        h, hu, hv = self.h.to_numpy(), self.hu.to_numpy(), self.hv.to_numpy()
+        wet = h > self.params.h_dry
+        safe = np.where(wet, h, 1.0)
+        return {"h": h, "u": np.where(wet, hu / safe, 0.0), "v": np.where(wet, hv / safe, 0.0),
+                "z_s": self.z_bed.to_numpy() + h, "hu": hu, "hv": hv, "time": self.time,
+                "ledger": self.ledger.as_dict()}
+
+    def restore(self, state: dict) -> None:
+        """Restore exactly a state from :meth:`get_state` (checkpoint): conserved variables, time, ledger."""
+        self.set_conserved(state["h"], state["hu"], state["hv"], state["time"])
+        if "ledger" in state:
+            self.ledger = VolumeLedger.from_dict(state["ledger"])
+
+    def stable_dt(self) -> float:
+        """CFL time step [s] for the current state: params.courant / max rate (at most params.dt_max)."""
+        self._measure_max_rate(self._discharges(self.time))
+        rate = float(self.max_rate[None])
+        if not math.isfinite(rate):
+            raise FloatingPointError("stable_dt: the flow state is not finite")
+        return min(self.params.dt_max, self.params.courant / rate) if rate > 0 else self.params.dt_max
+
+    def step(self, dt: float) -> None:
+        """Advance by dt [s]: transport (Euler or SSP-RK2), then sources. Raises CourantError (state
+        restored) if the Courant number of any stage exceeds params.courant_limit."""
+        if not dt > 0:
+            raise ValueError(f"step: dt = {dt} must be > 0 s")
+        if self.params.order is Order.FIRST:
+            self._stage(dt, dt, self._discharges(self.time), True, True)
+        else:
+            self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time), True, False)
+            self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time + dt), False, True)
+        diag = self.step_diag.to_numpy().astype(np.float64)
+        courant = float(diag[DIAG_COURANT])
+        if not courant <= self.params.courant_limit:
+            self._restore_start()
+            raise CourantError(f"step(dt={dt:g} s) at t={self.time:g} s: Courant number {courant:g} exceeds "
+                               f"courant_limit {self.params.courant_limit:g}; state restored. Use dt <= stable_dt().")
+        self.max_courant = courant
+        self.ledger.record(diag)
+        self.time += dt
+
+    def volume(self) -> float:
+        """Stored water [m3] (summed in float64)."""
+        return float(np.sum(self.grid.area_cell * self.h.to_numpy().astype(np.float64)))
+
+    def boundary_volume_flux(self) -> dict[str, float]:
+        """Water that entered through each side during the last step [m3] (positive = in)."""
+        return self.ledger.step_by_side()
+
+    def boundary_volume_total(self) -> dict[str, float]:
+        """Water that entered through each side since set_state [m3] (positive = in)."""
+        return self.ledger.total_by_side()
+
+    @property
+    def clipped_volume(self) -> float:
+        """Water added since set_state by setting negative depths to zero [m3] (0 unless the Courant
+        number exceeded the positivity limit)."""
+        return self.ledger.clipped
+
+    # ================================================================================ Taichi kernels
+
+    @ti.kernel
+    def _stage(self, dt: float, flux_weight: float, discharge: ti.types.vector(4, float),
+               first: ti.template(), last: ti.template()):
+        """One stage: section values, xi- and eta-face fluxes (Eqs. 11-13), cell update with sources."""
+        for _ in range(1):  # serial: boundary sections (Q spread by conveyance, normal-depth levels)
+            if ti.static(first):
+                for d in range(DIAG_SIZE):
+                    self.step_diag[d] = 0.0
+            self._section_values(discharge)
+        for i, j in self.flux_xiface:
+            if i == 0:
+                self.flux_xiface[i, j] = self._boundary_flux(XI_MIN, j, flux_weight)
+            elif i == self.ni:
+                self.flux_xiface[i, j] = self._boundary_flux(XI_MAX, j, flux_weight)
+            else:
+                self.flux_xiface[i, j] = self._interior_flux(i - 1, j, 1, 0, self.length_xiface[i, j],
+                                                             self.normal_xiface[i, j])
+        for i, j in self.flux_etaface:
+            if j == 0:
+                self.flux_etaface[i, j] = self._boundary_flux(ETA_MIN, i, flux_weight)
+            elif j == self.nj:
+                self.flux_etaface[i, j] = self._boundary_flux(ETA_MAX, i, flux_weight)
+            else:
+                self.flux_etaface[i, j] = self._interior_flux(i, j - 1, 0, 1, self.length_etaface[i, j],
+                                                              self.normal_etaface[i, j])
+        for i, j in self.h:
+            self._update_cell(i, j, dt, first, last)
+
+    @ti.kernel
+    def _measure_max_rate(self, discharge: ti.types.vector(4, float)):
+        """Largest signal rate [1/s] over the cells and boundary ghosts (for stable_dt)."""
+        for _ in range(1):
+            self._section_values(discharge)
+            self.max_rate[None] = 0.0
+        for i, j in self.h:
+            ti.atomic_max(self.max_rate[None], self._cell_and_ghost_rate(i, j))
+
+    @ti.kernel
+    def _restore_start(self):
+        for i, j in self.h:
+            self.h[i, j] = self.h_start[i, j]
+            self.hu[i, j] = self.hu_start[i, j]
+            self.hv[i, j] = self.hv_start[i, j]
+
+    # ======================================================================= cell update and sources
+
+    @ti.func
+    def _update_cell(self, i, j, dt, first: ti.template(), last: ti.template()):
+        """Continuity and momentum from the face fluxes (Eqs. 11-13), then the sources of Eqs. 14-17."""
+        h, hu, hv = self.h[i, j], self.hu[i, j], self.hv[i, j]
+        ti.atomic_max(self.step_diag[DIAG_COURANT], dt * self._cell_and_ghost_rate(i, j))
+        area = self.area_cell[i, j]
+        west, east = self.flux_xiface[i, j], self.flux_xiface[i + 1, j]
+        south, north = self.flux_etaface[i, j], self.flux_etaface[i, j + 1]
+        h_new = h + dt * (west[0] - east[0] + south[0] - north[0]) / area
+        hu_new = hu + dt * (west[3] - east[1] + south[3] - north[1]) / area
+        hv_new = hv + dt * (west[4] - east[2] + south[4] - north[2]) / area
+        if ti.static(first):
+            self.h_start[i, j], self.hu_start[i, j], self.hv_start[i, j] = h, hu, hv
+        else:
+            h_new = HEUN_WEIGHT * (self.h_start[i, j] + h_new)
+            hu_new = HEUN_WEIGHT * (self.hu_start[i, j] + hu_new)
+            hv_new = HEUN_WEIGHT * (self.hv_start[i, j] + hv_new)
+        if h_new < 0.0:  # only beyond the positivity Courant limit: counted, never silent
+            self.step_diag[DIAG_CLIPPED] += -h_new * area
+            h_new, hu_new, hv_new = 0.0, 0.0, 0.0
+        if ti.static(last):
+            if h_new > self.params.h_dry:
+                hu_new, hv_new = implicit_resistance(hu_new, hv_new, h_new, self._resistance(i, j, h_new), dt)
+                hu_new += dt * self.log_force[i, j][0] / self.params.rho
+                hv_new += dt * self.log_force[i, j][1] / self.params.rho
+            else:
+                hu_new, hv_new = 0.0, 0.0
+        self.h[i, j], self.hu[i, j], self.hv[i, j] = h_new, hu_new, hv_new
+
+    @ti.func
+    def _resistance(self, i, j, h):
+        """K of d(hu)/dt = -K |u| u: bed friction (Eq. 14) + trees and piers (Eq. 17) where present."""
+        resistance = manning_resistance(h, self.manning[i, j], self.params.g)
+        if ti.static(self.has_trees):
+            resistance += vegetation_resistance(h, self.tree_density_cell[i, j], self.drag.C_Dv)
+        if ti.static(self.has_piers):
+            resistance += pier_resistance(h, self.pier_width_cell[i, j], self.drag.C_Db, self.area_cell[i, j])
+        return resistance
+
+    # ============================================================================== interior faces
+
+    @ti.func
+    def _velocity(self, h, hu, hv):
+        u, v = 0.0, 0.0
+        if h > self.params.h_dry:
+            u, v = hu / h, hv / h
+        return u, v
+
+    @ti.func
+    def _primitive(self, i, j):
+        """(h, z_s, u, v) of cell (i, j)."""
+        h = self.h[i, j]
+        u, v = self._velocity(h, self.hu[i, j], self.hv[i, j])
+        return ti.Vector([h, h + self.z_bed[i, j], u, v])
+
+    @ti.func
+    def _neighbour_primitive(self, i, j, di: ti.template(), dj: ti.template(), step: ti.template()):
+        """(h, z_s, u, v) of the cell step * (di, dj) away from (i, j), or of the ghost beyond the side."""
+        ni, nj = i + step * di, j + step * dj
+        value = ti.Vector([0.0, 0.0, 0.0, 0.0])
+        if 0 <= ni < self.ni and 0 <= nj < self.nj:
+            value = self._primitive(ni, nj)
+        else:
+            value = self._ghost_primitive(ti.static(SIDE_OF_STEP[(di, dj, step)]), i, j)
+        return value
+
+    @ti.func
+    def _face_values(self, i, j, di: ti.template(), dj: ti.template(), toward: ti.template()):
+        """(h, z_s, u, v) of cell (i, j) at its face in direction toward * (di, dj), the bed there, the
+        water-level change from the centre to that face, and the centre depth. At second order MUSCL
+        with the limiter, the ghost state standing in for a missing neighbour."""
+        centre = self._primitive(i, j)
+        face = centre
+        z_face = self.z_bed[i, j]
+        if ti.static(self.second_order):
+            slope = limited_slope(centre - self._neighbour_primitive(i, j, di, dj, -1),
+                                  self._neighbour_primitive(i, j, di, dj, 1) - centre, self.params.limiter)
+            face = centre + 0.5 * toward * slope
+            z_face = face[1] - face[0]
+        return face, z_face, face[1] - centre[1], centre[0]
+
+    @ti.func
+    def _interior_flux(self, i, j, di: ti.template(), dj: ti.template(), length, normal):
+        """Face between cell a = (i, j) and b = (i + di, j + dj), normal from a to b.
+
+        Audusse et al. (2004): HLLC flux F of the hydrostatically reconstructed states; each side's
+        momentum term is  L (F - n g h*^2 / 2 + n g h_c (z_s,face - z_s,centre))  (minus to a, plus to
+        b). Summed over a cell's faces this is their first-order scheme plus, at second order, their
+        centred source g h_c grad z_b; the omitted g h_c^2 / 2 sum(L n) is zero on a closed cell. At rest
+        every term vanishes exactly: the scheme is well-balanced.
+        """
+        g = self.params.g
+        a, z_a, rise_a, h_centre_a = self._face_values(i, j, di, dj, 1)
+        b, z_b, rise_b, h_centre_b = self._face_values(i + di, j + dj, di, dj, -1)
+        h_a, h_b = hydrostatic_depths(a[1], z_a, b[1], z_b)
+        flux = hllc_flux(h_a, a[2], a[3], h_b, b[2], b[3], normal[0], normal[1], g)
+        momentum = ti.Vector([flux[1], flux[2]])
+        to_a = momentum - normal * (0.5 * g * h_a * h_a)
+        to_b = momentum - normal * (0.5 * g * h_b * h_b)
+        if ti.static(self.second_order):
+            to_a += normal * (g * h_centre_a * rise_a)
+            to_b += normal * (g * h_centre_b * rise_b)
+        if ti.static(self.has_turbulence):
+            stress = self._viscous_flux(i, j, di, dj, normal)
+            to_a -= stress
+            to_b -= stress
+        return length * ti.Vector([flux[0], to_a[0], to_a[1], to_b[0], to_b[1]])
+
+    # ================================================================================== turbulence
+
+    @ti.func
+    def _eddy_viscosity_depth(self, i, j):
+        """nu_t h of cell (i, j) [m3/s], 0 when dry."""
+        h = self.h[i, j]
+        value = 0.0
+        if h > self.params.h_dry:
+            u, v = self._velocity(h, self.hu[i, j], self.hv[i, j])
+            value = eddy_viscosity(h, ti.sqrt(u * u + v * v), self.manning[i, j], self.params.g, self.params.kappa) * h
+        return value
+
+    @ti.func
+    def _cell_velocity(self, i, j):
+        u, v = self._velocity(self.h[i, j], self.hu[i, j], self.hv[i, j])
+        return ti.Vector([u, v])
+
+    @ti.func
+    def _across_difference(self, i, j, di: ti.template(), dj: ti.template()):
+        """d(u, v)/d(index) across (di, dj) at cell (i, j): central, one-sided at the grid edge."""
+        ai, aj = dj, di  # the other index direction
+        lo_i, lo_j = ti.max(i - ai, 0), ti.max(j - aj, 0)
+        hi_i, hi_j = ti.min(i + ai, self.ni - 1), ti.min(j + aj, self.nj - 1)
+        span = (hi_i - lo_i) + (hi_j - lo_j)
+        diff = ti.Vector([0.0, 0.0])
+        if span > 0:
+            diff = (self._cell_velocity(hi_i, hi_j) - self._cell_velocity(lo_i, lo_j)) / span
+        return diff
+
+    @ti.func
+    def _viscous_flux(self, i, j, di: ti.template(), dj: ti.template(), normal):
+        """Depth-averaged Reynolds stress through the face a|b per unit length: -nu_t h d(u, v)/dn,
+        with the face gradient from the metrics (grad = xi_x d/dxi + eta_x d/deta, ...) averaged over a, b."""
+        nuh_a, nuh_b = self._eddy_viscosity_depth(i, j), self._eddy_viscosity_depth(i + di, j + dj)
+        stress = ti.Vector([0.0, 0.0])
+        if nuh_a > 0.0 and nuh_b > 0.0:
+            along = self._cell_velocity(i + di, j + dj) - self._cell_velocity(i, j)
+            across = 0.5 * (self._across_difference(i, j, di, dj) + self._across_difference(i + di, j + dj, di, dj))
+            m = 0.5 * (self.metric_cell[i, j] + self.metric_cell[i + di, j + dj])
+            dxi_dn = m[0] * normal[0] + m[1] * normal[1]
+            deta_dn = m[2] * normal[0] + m[3] * normal[1]
+            d_xi, d_eta = along, across
+            if ti.static(dj == 1):
+                d_xi, d_eta = across, along
+            stress = -0.5 * (nuh_a + nuh_b) * (dxi_dn * d_xi + deta_dn * d_eta)
+        return stress
+
+    # ============================================================================== boundary faces
+
+    @ti.func
+    def _boundary_face(self, side: ti.template(), k):
+        """Face k of a side: length, face normal (towards +i / +j), and the inside cell."""
+        length, normal, ic, jc = 0.0, ti.Vector([0.0, 0.0]), 0, 0
+        if ti.static(side == XI_MIN):
+            length, normal, ic, jc = self.length_xiface[0, k], self.normal_xiface[0, k], 0, k
+        elif ti.static(side == XI_MAX):
+            length, normal, ic, jc = self.length_xiface[self.ni, k], self.normal_xiface[self.ni, k], self.ni - 1, k
+        elif ti.static(side == ETA_MIN):
+            length, normal, ic, jc = self.length_etaface[k, 0], self.normal_etaface[k, 0], k, 0
+        else:
+            length, normal, ic, jc = self.length_etaface[k, self.nj], self.normal_etaface[k, self.nj], k, self.nj - 1
+        return length, normal, ic, jc
+
+    @ti.func
+    def _ghost_bed(self, side: ti.template(), ic, jc):
+        """Bed of the ghost cell [m]: extrapolated linearly from the two inside cells along the normal,
+        so that the boundary cell feels the bed slope through its boundary face as interior cells do."""
+        di, dj = ti.static(INWARD_STEP[side])
+        z_in = self.z_bed[ic, jc]
+        z_next = z_in
+        if ti.static(self.faces_across[side] > 1):
+            z_next = self.z_bed[ic + di, jc + dj]
+        return 2.0 * z_in - z_next
+
+    @ti.func
+    def _ghost(self, side: ti.template(), ic, jc, normal):
+        """Ghost state (h, u, v, z_b) outside the face of inside cell (ic, jc), for the kinds other than
+        WALL (a wall's flux is that of the mirrored state, riemann.wall_flux)."""
+        h = self.h[ic, jc]
+        u, v = self._velocity(h, self.hu[ic, jc], self.hv[ic, jc])
+        z_ghost = self._ghost_bed(side, ic, jc)
+        if ti.static(self.kinds[side] == BoundaryKind.INFLOW_DISCHARGE):
+            q = self.side_value[side] * conveyance(h, self.manning[ic, jc], self.params.h_dry)
+            h = ti.max(h, INFLOW_WETTING_FRACTION * critical_depth(q, self.params.g))
+            inward = INWARD_SIGN[side] * normal
+            u, v = q / h * inward[0], q / h * inward[1]
+        elif ti.static(self.kinds[side] == BoundaryKind.STAGE):
+            h = ti.max(0.0, self.side_value[side] - z_ghost)
+        elif ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):
+            h = ti.max(0.0, self.side_value[side] - self.z_bed[ic, jc])  # the normal depth of this strip
+        return h, u, v, z_ghost
+
+    @ti.func
+    def _ghost_primitive(self, side: ti.template(), i, j):
+        """(h, z_s, u, v) of the ghost beyond side for boundary cell (i, j) (walls: the mirror image)."""
+        k = j if ti.static(side in (XI_MIN, XI_MAX)) else i
+        length, normal, ic, jc = self._boundary_face(side, k)
+        value = ti.Vector([0.0, 0.0, 0.0, 0.0])
+        if ti.static(self.kinds[side] == BoundaryKind.WALL):
+            value = self._primitive(i, j)
+            un = value[2] * normal[0] + value[3] * normal[1]
+            value[2] -= 2.0 * un * normal[0]
+            value[3] -= 2.0 * un * normal[1]
+        else:
+            hg, ug, vg, zg = self._ghost(side, i, j, normal)
+            value = ti.Vector([hg, hg + zg, ug, vg])
+        return value
+
+    @ti.func
+    def _boundary_flux(self, side: ti.template(), k, flux_weight):
+        """Flux through boundary face k: the inside cell's reconstructed face state against the ghost,
+        with the hydrostatic reconstruction and the momentum terms of ``_interior_flux``; adds its volume
+        to the side's ledger entry."""
+        g = self.params.g
+        length, normal, ic, jc = self._boundary_face(side, k)
+        di, dj = ti.static(AXIS_OF_SIDE[side])
+        face, z_face, rise, h_centre = self._face_values(ic, jc, di, dj, -INWARD_STEP_SIGN[side])
+        h, u, v = face[0], face[2], face[3]
+        sign = INWARD_SIGN[side]
+        flux = ti.Vector([0.0, 0.0, 0.0])
+        h_inside = h
+        if ti.static(self.kinds[side] == BoundaryKind.WALL):
+            flux = -sign * wall_flux(h, u, v, -sign * normal[0], -sign * normal[1], g)
+        else:
+            hg, ug, vg, zg = self._ghost(side, ic, jc, normal)
+            h_inside, h_ghost = hydrostatic_depths(face[1], z_face, hg + zg, zg)
+            if ti.static(self.kinds[side] == BoundaryKind.INFLOW_DISCHARGE):
+                flux = physical_flux(hg, ug, vg, normal[0], normal[1], g)  # mass flux q_j exactly
+            elif ti.static(side == XI_MIN or side == ETA_MIN):
+                flux = hllc_flux(h_ghost, ug, vg, h_inside, u, v, normal[0], normal[1], g)
+            else:
+                flux = hllc_flux(h_inside, u, v, h_ghost, ug, vg, normal[0], normal[1], g)
+            ti.atomic_add(self.step_diag[DIAG_SIDE_FLUX + side], flux_weight * sign * length * flux[0])
+        inside = ti.Vector([flux[1], flux[2]]) - normal * (0.5 * g * h_inside * h_inside)
+        if ti.static(self.second_order):
+            inside += normal * (g * h_centre * rise)
+        result = ti.Vector([length * flux[0], 0.0, 0.0, 0.0, 0.0])
+        if ti.static(side == XI_MIN or side == ETA_MIN):
+            result[3], result[4] = length * inside[0], length * inside[1]
+        else:
+            result[1], result[2] = length * inside[0], length * inside[1]
+        return result
+
+    @ti.func
+    def _section_values(self, discharge):
+        """Per side: INFLOW q-scale Q / sum_k(K_k L_k); NORMAL_DEPTH the level carrying Q_section."""
+        for side in ti.static(range(len(SIDES))):
+            if ti.static(self.kinds[side] == BoundaryKind.INFLOW_DISCHARGE):
+                total = 0.0
+                for k in range(ti.static(self.faces_per_side[side])):
+                    length, normal, ic, jc = self._boundary_face(side, k)
+                    total += length * conveyance(self.h[ic, jc], self.manning[ic, jc], self.params.h_dry)
+                self.side_value[side] = discharge[side] / total
+            elif ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):
+                self.side_value[side] = self._normal_depth_level(side)
+
+    @ti.func
+    def _section_conveyance(self, side: ti.template(), level):
+        """sqrt(S) sum_k L_k (level - z_k)_+^(5/3) / n_k [m3/s]: Manning discharge at a water level."""
+        total = 0.0
+        for k in range(ti.static(self.faces_per_side[side])):
+            length, normal, ic, jc = self._boundary_face(side, k)
+            depth = ti.max(0.0, level - self.z_bed[ic, jc])
+            total += length * depth ** (5.0 / 3.0) / self.manning[ic, jc]
+        return self.side_constant[side] * total
+
+    @ti.func
+    def _normal_depth_level(self, side: ti.template()):
+        """Water level whose uniform-flow discharge equals the outgoing discharge of the section."""
+        first_length, first_normal, i0, j0 = self._boundary_face(side, 0)
+        outflow, z_low = 0.0, self.z_bed[i0, j0]
+        for k in range(ti.static(self.faces_per_side[side])):
+            length, normal, ic, jc = self._boundary_face(side, k)
+            outward = -INWARD_SIGN[side] * normal
+            outflow += length * ti.max(0.0, self.hu[ic, jc] * outward[0] + self.hv[ic, jc] * outward[1])
+            z_low = ti.min(z_low, self.z_bed[ic, jc])
+        low, high = z_low, z_low + 1.0
+        for _ in range(BRACKET_DOUBLINGS):
+            if self._section_conveyance(side, high) < outflow:
+                low, high = high, z_low + 2.0 * (high - z_low)
+        for _ in range(BISECTION_STEPS):
+            mid = 0.5 * (low + high)
+            if self._section_conveyance(side, mid) < outflow:
+                low = mid
+            else:
+                high = mid
+        return ti.select(outflow > 0.0, 0.5 * (low + high), z_low)
+
+    # ================================================================================== time step
+
+    @ti.func
+    def _rate(self, i, j, h, u, v):
+        """Signal rate in index space [1/s]: |U| + c |grad xi| + |V| + c |grad eta| (Eq. 10), plus the
+        eddy-viscosity diffusion rate 2 nu_t (|grad xi|^2 + |grad eta|^2) when turbulence is on."""
+        m = self.metric_cell[i, j]
+        c = ti.sqrt(self.params.g * h)
+        grad_xi = ti.sqrt(m[0] * m[0] + m[1] * m[1])
+        grad_eta = ti.sqrt(m[2] * m[2] + m[3] * m[3])
+        rate = ti.abs(m[0] * u + m[1] * v) + c * grad_xi + ti.abs(m[2] * u + m[3] * v) + c * grad_eta
+        if ti.static(self.has_turbulence):
+            if h > self.params.h_dry:
+                nu = eddy_viscosity(h, ti.sqrt(u * u + v * v), self.manning[i, j], self.params.g, self.params.kappa)
+                rate += 2.0 * nu * (grad_xi * grad_xi + grad_eta * grad_eta)
+        return rate
+
+    @ti.func
+    def _cell_and_ghost_rate(self, i, j):
+        h = self.h[i, j]
+        u, v = self._velocity(h, self.hu[i, j], self.hv[i, j])
+        rate = self._rate(i, j, h, u, v)
+        for side in ti.static(range(len(SIDES))):
+            if ti.static(self.kinds[side] != BoundaryKind.WALL):
+                on_side, k = False, 0
+                if ti.static(side == XI_MIN):
+                    on_side, k = i == 0, j
+                elif ti.static(side == XI_MAX):
+                    on_side, k = i == self.ni - 1, j
+                elif ti.static(side == ETA_MIN):
+                    on_side, k = j == 0, i
+                else:
+                    on_side, k = j == self.nj - 1, i
+                if on_side:
+                    length, normal, ic, jc = self._boundary_face(side, k)
+                    hg, ug, vg, zg = self._ghost(side, i, j, normal)
+                    rate = ti.max(rate, self._rate(i, j, hg, ug, vg))
+        return rate
+
+    def _discharges(self, t: float):
+        return ti.Vector([spec.discharge_at(t) for spec in self.boundaries])
+
+
+# ============================================================================================ helpers
+
+def _cell_array(value, shape, name) -> np.ndarray:
+    a = np.broadcast_to(np.asarray(value, dtype=np.float64), shape) if np.ndim(value) == 0 else np.asarray(value, dtype=np.float64)
+    if a.shape != tuple(shape):
+        raise ValueError(f"{name}: shape {a.shape} does not match the grid's cells {tuple(shape)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: values must be finite")
+    return np.ascontiguousarray(a)
+
+
+def _field_from(array: np.ndarray):
+    f = ti.field(float, array.shape)
+    f.from_numpy(array)
+    return f
+
+
+def _side_constant(spec: BoundarySpec) -> float:
+    if spec.kind is BoundaryKind.STAGE:
+        return float(spec.stage)
+    if spec.kind is BoundaryKind.NORMAL_DEPTH:
+        return math.sqrt(spec.slope)
+    return 0.0

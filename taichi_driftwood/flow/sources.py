@@ -1,0 +1,46 @@
+"""Momentum sources, pointwise: bed friction (MODEL.md Eqs. 14-15), vegetation and pier drag
+(Eq. 17), and the eddy viscosity of the zero-equation turbulence closure.
+
+All resistances of the form  d(h u)/dt = -K |u| u  (K dimensionless) are applied semi-implicitly,
+(hu)_new = (hu) / (1 + dt K |u| / h): unconditionally stable, they stop the water without reversing it
+however small the depth. K collects
+    g n^2 / h^(1/3)          Manning bed shear, tau_b / rho = g n^2 |u| u / h^(1/3)      (14)
+    C_Dv lambda h / 2         emergent trees,    F_v / rho = C_Dv lambda h |u| u / 2      (17)
+    C_Db D h / (2 A_f)        bridge piers,      F_b / rho = C_Db (h D / A_f) |u| u / 2   (17)
+"""
+
+import taichi as ti
+
+
+@ti.func
+def manning_resistance(h, manning, g):
+    """K of the Manning bed shear: g n^2 / h^(1/3)."""
+    return g * manning * manning / h ** (1.0 / 3.0)
+
+
+@ti.func
+def vegetation_resistance(h, tree_density, C_Dv):
+    """K of the drag of emergent trees of frontal area lambda per unit volume: C_Dv lambda h / 2."""
+    return 0.5 * C_Dv * tree_density * h
+
+
+@ti.func
+def pier_resistance(h, pier_width, C_Db, area):
+    """K of the drag of piers of total width D in a cell of bed area A_f: C_Db (h D / A_f) / 2."""
+    return 0.5 * C_Db * pier_width * h / area
+
+
+@ti.func
+def implicit_resistance(hu, hv, h, resistance, dt):
+    """Semi-implicit update of d(hu, hv)/dt = -K |u| (u, v): divide by 1 + dt K |u| / h (h > 0)."""
+    speed = ti.sqrt(hu * hu + hv * hv) / h
+    factor = 1.0 / (1.0 + dt * resistance * speed / h)
+    return hu * factor, hv * factor
+
+
+@ti.func
+def eddy_viscosity(h, speed, manning, g, kappa):
+    """Zero-equation eddy viscosity nu_t = (kappa / 6) u_* h [m2/s], with the Manning friction velocity
+    u_* = sqrt(g) n |u| / h^(1/6)."""
+    friction_velocity = ti.sqrt(g) * manning * speed / h ** (1.0 / 6.0)
+    return kappa / 6.0 * friction_velocity * h

@@ -1,0 +1,71 @@
+"""The contact law (MODEL.md Eq. 4) and the drag on an element (Eq. 1) as pointwise functions.
+
+Conventions, for a contact of element i with a partner (another element or a fixed obstacle):
+``normal`` is the unit vector from i towards the partner, ``tangent`` = z x normal. ``du`` is the
+velocity of i relative to the partner at the contact point, in (normal, tangential) components: a
+positive normal component closes the contact. The contact point lies in the middle of the overlap,
+at ``r_i - overlap/2`` from i's centre (d/2 of Eq. 3 to first order; with it the torques of a pair
+cancel exactly). The force on i is ``-(f_n normal + f_s tangent)``, equal and opposite on the
+partner, and its torque about i's centre is ``-(r_i - overlap/2) f_s`` (Eq. 3).
+"""
+
+import taichi as ti
+
+from .shapes import A2
+
+
+@ti.func
+def perpendicular(v):
+    """z x v: the vector v turned a quarter turn anticlockwise."""
+    return ti.Vector([-v[1], v[0]])
+
+
+@ti.func
+def cross(a, b):
+    """z-component of a x b for two horizontal vectors."""
+    return a[0] * b[1] - a[1] * b[0]
+
+
+@ti.func
+def spring_dashpot(spring, du, stiffness, damping, mu, dt, no_tension: ti.template()):
+    """Eq. 4: incremental springs plus dashpots, normal and tangential, with a Coulomb limit.
+
+    ``spring`` = (e_n, e_s) before the step, ``du`` = (du_n, du_s), ``stiffness`` = (k_n, k_s),
+    ``damping`` = (eta_n, eta_s). Returns (force, spring): force = (f_n, f_s) and the springs after
+    the step. No tension (Cundall): neither the normal spring nor the normal force pulls. Coulomb
+    (Cundall and Strack 1979): when |f_s| would exceed mu f_n the contact slides, f_s = mu f_n with
+    the sign of the trial force, the tangential spring carries it and its dashpot is off.
+    """
+    new_spring = spring + stiffness * du * dt
+    if ti.static(no_tension):
+        new_spring[0] = ti.max(new_spring[0], 0.0)
+    force = new_spring + damping * du
+    if ti.static(no_tension):
+        force[0] = ti.max(force[0], 0.0)
+    limit = mu * ti.max(force[0], 0.0)
+    if ti.abs(force[1]) > limit:
+        force[1] = ti.math.sign(force[1]) * limit
+        new_spring[1] = force[1]
+    return force, new_spring
+
+
+@ti.func
+def pair_relative_velocity(u_i, w_i, arm_i, u_j, w_j, arm_j, normal):
+    """(du_n, du_s): velocity of i's contact point relative to j's, both rigidly attached to their
+    elements (centre velocity u, spin w, arm from the centre along +normal for i, -normal for j)."""
+    tangent = perpendicular(normal)
+    du = (u_i + w_i * arm_i * tangent) - (u_j - w_j * arm_j * tangent)
+    return ti.Vector([du.dot(normal), du.dot(tangent)])
+
+
+@ti.func
+def contact_force_on_element(force, normal):
+    """The force (f_n, f_s) of Eq. 4 as a vector acting on element i."""
+    return -(force[0] * normal + force[1] * perpendicular(normal))
+
+
+@ti.func
+def element_drag(rho_w, C_D, diameter, u_flow, u_element):
+    """Eq. 1: F_D = 1/2 rho C_D A2 d^2 |u - u_i| (u - u_i)."""
+    slip = u_flow - u_element
+    return 0.5 * rho_w * C_D * A2 * diameter * diameter * slip.norm() * slip

@@ -1,0 +1,473 @@
+"""LogSystem: logs as rigid rows of DEM elements (MODEL.md sections 1-2; issue 3).
+
+What never changes (reference shapes, masses, obstacles and their bins) is set up once; what
+evolves is the log state (centroid, angle, velocity, angular velocity), the element state rebuilt
+from it, and the contact springs. One DEM step is, in the order of the equations:
+
+    rebin elements                 hashed cell list (neighbours.py)
+    contact_forces                 Eq. 4 with other logs and obstacles, gathered per element
+    drag, bed friction             Eq. 1 and grounding, added to the element force
+    rigid_correction               Eqs. 5-8, then Eq. 9 for the log as a whole (exact shape)
+
+All element arrays are packed: log l owns elements first[l] .. first[l] + count[l] - 1.
+"""
+
+import math
+
+import numpy as np
+import taichi as ti
+
+from .. import runtime
+from .contacts import contact_force_on_element, element_drag, pair_relative_velocity, spring_dashpot
+from .grounding import bed_friction, bed_normal_force, draft_fraction, frontal_wet_fraction, wet_frontal_fraction
+from .neighbours import NEIGHBOUR_CELLS, CellHash, bucket_of
+from .obstacles import ObstacleField, Obstacles
+from .params import DemFeatures, DemParams, stable_dt
+from .rigid import axis_of, rigid_velocity, rotational_velocity_term, wrap_angle
+from .shapes import LogShape, reference_log
+
+HISTORY_SLOTS = 2          # contact histories are double-buffered: read one parity, write the other
+DEEP_WATER = math.inf      # flow depth [m] before the coupling sets one: every element floats
+BUCKET_BASE = 8            # auto bucket capacity: BUCKET_BASE (1 + (cell / smallest diameter)^2)
+
+
+@ti.data_oriented
+class LogSystem:
+    """Rigid multi-sphere logs with contacts, drag and the rigid correction.
+
+    ``shapes[l]`` is the shape of log l, placed at ``centroids[l]`` (m) with its axis at
+    ``angles[l]`` (rad, anticlockwise from +x), moving at ``velocities[l]`` (m/s, default rest) and
+    ``omegas[l]`` (rad/s, anticlockwise, default 0).
+    """
+
+    def __init__(self, shapes: list[LogShape], centroids, angles, velocities=None,
+                 obstacles: Obstacles | None = None, params: DemParams = DemParams(),
+                 features: DemFeatures = DemFeatures(), omegas=None):
+        self.params, self.features = params, features
+        self.obstacles_spec = obstacles if obstacles is not None else Obstacles()
+        self.n_logs = len(shapes)
+        if self.n_logs == 0:
+            raise ValueError("LogSystem needs at least one log")
+        bound = stable_dt(params, list(set(shapes)))
+        if params.dt > bound:
+            raise ValueError(f"dt = {params.dt:.3g} s exceeds the stable bound {bound:.3g} s of the contact law "
+                             f"(k_n, k_s, eta_n, eta_s, smallest element mass)")
+        references = {shape: reference_log(shape, params) for shape in set(shapes)}
+        logs = [references[shape] for shape in shapes]
+        counts = np.array([len(ref.offsets) for ref in logs])
+        self.n_elements = int(counts.sum())
+        radii = np.concatenate([ref.radii for ref in logs])
+        self.cell_size = 2.0 * float(radii.max())   # the largest contact diameter
+        capacity = params.bucket_capacity or BUCKET_BASE * (1 + math.ceil(self.cell_size / (2.0 * radii.min())) ** 2)
+        self.serial = params.loop == "serial" or (
+            params.loop == "auto" and (runtime.active() or {}).get("arch", "cpu") == "cpu"
+            and self.n_elements <= params.serial_max_elements)
+
+        self._allocate_logs()
+        self._allocate_elements()
+        self.hash = CellHash(self.n_elements, self.cell_size, capacity)
+        self.obstacles = ObstacleField(self.obstacles_spec, self.cell_size)
+        self._log_mass_host = np.array([ref.mass for ref in logs])
+        self._log_inertia_host = np.array([ref.inertia for ref in logs])
+        self._load_constants(self._element_table(shapes, logs),
+                             np.stack([np.concatenate([[0], np.cumsum(counts)[:-1]]), counts,
+                                       self._log_mass_host, self._log_inertia_host], axis=1))
+        self.steps = 0
+        self.set_log_state(centroids, angles, np.zeros((self.n_logs, 2)) if velocities is None else velocities,
+                           np.zeros(self.n_logs) if omegas is None else omegas)
+
+    # ---------------------------------------------------------------- fields
+    def _allocate_logs(self):
+        n = self.n_logs
+        self.first = ti.field(ti.i32, n)                 # index of the log's first element
+        self.count = ti.field(ti.i32, n)                 # number of elements of the log
+        self.centroid = ti.Vector.field(2, float, n)     # mass-weighted centroid r_g [m]
+        self.angle = ti.field(float, n)                  # axis angle, anticlockwise from +x [rad]
+        self.log_velocity = ti.Vector.field(2, float, n)  # translational velocity T [m/s]
+        self.omega = ti.field(float, n)                  # angular velocity, anticlockwise (= -R) [rad/s]
+        self.log_mass = ti.field(float, n)               # sum of element masses [kg]
+        self.log_inertia = ti.field(float, n)            # about the centroid, with the I_p [kg m2]
+
+    def _allocate_elements(self):
+        n, cap = self.n_elements, self.params.contact_capacity
+        self.position = ti.Vector.field(2, float, n)       # element centre [m]
+        self.velocity = ti.Vector.field(2, float, n)       # element velocity, Eq. 8 [m/s]
+        self.spin = ti.field(float, n)                     # element spin = the log's omega [rad/s]
+        self.radius = ti.field(float, n)                   # [m]
+        self.mass = ti.field(float, n)                     # added-mass element mass m_e [kg]
+        self.spin_inertia = ti.field(float, n)             # I_p [kg m2]
+        self.offset = ti.field(float, n)                   # reference position along the axis [m]
+        self.log_of = ti.field(ti.i32, n)                  # owning log
+        self.force = ti.Vector.field(2, float, n)          # total force of the step [N]
+        self.torque = ti.field(float, n)                   # contact torque about the centre [N m]
+        self.flow_velocity = ti.Vector.field(2, float, n)  # depth-averaged flow at the element [m/s]
+        self.flow_depth = ti.field(float, n)               # flow depth at the element [m]
+        self.drag_impulse = ti.Vector.field(2, float, n)   # sum of F_D dt since the reset [N s]
+        self.overlap_peak = ti.field(float, n)             # largest overlap since the reset [m]
+        self.volume = ti.field(float, n)                   # A3 d^3 [m3]
+        self.density = ti.field(float, n)                  # wood density sigma [kg/m3]
+        self.draft = ti.field(float, n)                    # draft when afloat [m]
+        self.afloat_wet_fraction = ti.field(float, n)      # wetted frontal fraction when afloat
+        self.partner = ti.field(ti.i32, (HISTORY_SLOTS, n, cap))   # element j, or n + obstacle id
+        self.spring = ti.Vector.field(2, float, (HISTORY_SLOTS, n, cap))  # (e_n, e_s) [N]
+        self.n_contacts = ti.field(ti.i32, (HISTORY_SLOTS, n))
+        self.parity = ti.field(ti.i32, ())                 # which history slot is current
+        self.contact_overflow = ti.field(ti.i32, ())       # contacts dropped for lack of capacity
+
+    def _element_table(self, shapes, logs) -> np.ndarray:
+        """Per-element constants, one column each in the order read by :meth:`_load_constants`."""
+        density = np.concatenate([np.full(len(r.offsets), s.density) for s, r in zip(shapes, logs)])
+        draft = np.array([draft_fraction(sigma, self.params.rho_w) for sigma in density])
+        radii = np.concatenate([ref.radii for ref in logs])
+        columns = [radii, np.concatenate([ref.masses for ref in logs]),
+                   np.concatenate([ref.spin_inertias for ref in logs]),
+                   np.concatenate([ref.offsets for ref in logs]), np.concatenate([ref.volumes for ref in logs]),
+                   density, draft * 2.0 * radii, np.array([frontal_wet_fraction(x) for x in draft]),
+                   np.repeat(np.arange(self.n_logs), [len(r.offsets) for r in logs])]
+        return np.stack(columns, axis=1)
+
+    @ti.kernel
+    def _load_constants(self, elements: ti.types.ndarray(), logs: ti.types.ndarray()):
+        """Copy the constants in (one kernel: no per-field copy kernels to compile)."""
+        for i in range(self.n_elements):
+            self.radius[i] = elements[i, 0]
+            self.mass[i] = elements[i, 1]
+            self.spin_inertia[i] = elements[i, 2]
+            self.offset[i] = elements[i, 3]
+            self.volume[i] = elements[i, 4]
+            self.density[i] = elements[i, 5]
+            self.draft[i] = elements[i, 6]
+            self.afloat_wet_fraction[i] = elements[i, 7]
+            self.log_of[i] = ti.cast(elements[i, 8], ti.i32)
+            self.flow_depth[i] = DEEP_WATER
+        for l in range(self.n_logs):
+            self.first[l] = ti.cast(logs[l, 0], ti.i32)
+            self.count[l] = ti.cast(logs[l, 1], ti.i32)
+            self.log_mass[l] = logs[l, 2]
+            self.log_inertia[l] = logs[l, 3]
+
+    # ---------------------------------------------------------------- the step
+    @ti.func
+    def add_contact(self, i, slot, n, partner):
+        """Record ``partner`` as contact number n of element i, or count the overflow."""
+        if n < self.params.contact_capacity:
+            self.partner[slot, i, n] = partner
+            n += 1
+        else:
+            ti.atomic_add(self.contact_overflow[None], 1)
+        return n
+
+    @ti.func
+    def find_contacts(self, i, slot):
+        """All partners overlapping element i, sorted by partner index (deterministic sums):
+        elements of other logs from the 3 x 3 neighbouring cells, then obstacles from the bins."""
+        x, r = self.position[i], self.radius[i]
+        n = 0
+        if ti.static(self.features.log_contacts):
+            for neighbour in range(NEIGHBOUR_CELLS):
+                c = self.hash.cell[i] + ti.Vector([neighbour % 3 - 1, neighbour // 3 - 1])
+                b = bucket_of(c, self.hash.mask)
+                for k in range(self.hash.bucket_size(b)):
+                    j = self.hash.items[b, k]
+                    if self.log_of[j] != self.log_of[i] and (self.hash.cell[j] == c).all():
+                        gap = self.position[j] - x
+                        reach = r + self.radius[j]
+                        if gap.dot(gap) < reach * reach:
+                            n = self.add_contact(i, slot, n, j)
+        if ti.static(self.obstacles.count > 0):
+            b = self.obstacles.bin_of(x)
+            for k in range(self.obstacles.bin_start[b], self.obstacles.bin_start[b + 1]):
+                o = self.obstacles.bin_item[k]
+                overlap, _ = self.obstacles.contact(o, x, r)
+                if overlap > 0.0:
+                    n = self.add_contact(i, slot, n, self.n_elements + o)
+        for a in range(1, n):
+            key = self.partner[slot, i, a]
+            b = a - 1
+            while b >= 0:
+                if self.partner[slot, i, b] <= key:
+                    break
+                self.partner[slot, i, b + 1] = self.partner[slot, i, b]
+                b -= 1
+            self.partner[slot, i, b + 1] = key
+        self.n_contacts[slot, i] = n
+
+    @ti.func
+    def carry_springs(self, i, old, new):
+        """Contact history (Eq. 4): a contact that lasts keeps its springs; a new one starts
+        unloaded; one that opened is forgotten. Both lists are sorted by partner: a merge."""
+        t = 0
+        for s in range(self.n_contacts[new, i]):
+            j = self.partner[new, i, s]
+            while t < self.n_contacts[old, i] and self.partner[old, i, t] < j:
+                t += 1
+            carried = ti.Vector([0.0, 0.0])
+            if t < self.n_contacts[old, i]:
+                if self.partner[old, i, t] == j:
+                    carried = self.spring[old, i, t]
+            self.spring[new, i, s] = carried
+
+    @ti.func
+    def contact_forces(self, i, slot):
+        """Eq. 4 and Eq. 3: sum over element i's contacts of the spring-dashpot force and of its
+        torque about i's centre; springs updated in place. Returns (force, torque, largest overlap)."""
+        x, r, u, w = self.position[i], self.radius[i], self.velocity[i], self.spin[i]
+        stiffness = ti.Vector([self.params.k_n, self.params.k_s])
+        damping = ti.Vector([self.params.eta_n, self.params.eta_s])
+        total = ti.Vector([0.0, 0.0])
+        torque = 0.0
+        deepest = 0.0
+        for s in range(self.n_contacts[slot, i]):
+            j = self.partner[slot, i, s]
+            overlap = 0.0
+            normal = ti.Vector([1.0, 0.0])
+            u_j = ti.Vector([0.0, 0.0])
+            w_j = 0.0
+            arm_j = 0.0
+            if j < self.n_elements:
+                gap = self.position[j] - x
+                distance = gap.norm()
+                if distance > 0.0:
+                    normal = gap / distance
+                overlap = r + self.radius[j] - distance
+                u_j, w_j, arm_j = self.velocity[j], self.spin[j], self.radius[j] - 0.5 * overlap
+            else:
+                overlap, normal = self.obstacles.contact(j - self.n_elements, x, r)
+            arm = r - 0.5 * overlap
+            du = pair_relative_velocity(u, w, arm, u_j, w_j, arm_j, normal)
+            f, spring = spring_dashpot(self.spring[slot, i, s], du, stiffness, damping, self.params.mu, self.params.dt, self.params.no_tension)
+            self.spring[slot, i, s] = spring
+            total += contact_force_on_element(f, normal)
+            torque -= arm * f[1]
+            deepest = ti.max(deepest, overlap)
+        return total, torque, deepest
+
+    @ti.func
+    def fluid_and_bed_forces(self, i):
+        """Eq. 1 drag from the local flow, scaled by the wetted frontal fraction where grounded,
+        plus Coulomb bed friction from the submerged weight (docs/logs.md, Grounding)."""
+        total = ti.Vector([0.0, 0.0])
+        d = 2.0 * self.radius[i]
+        if ti.static(self.features.drag):
+            drag = element_drag(self.params.rho_w, self.params.C_D, d, self.flow_velocity[i], self.velocity[i])
+            if ti.static(self.features.grounding):
+                if self.flow_depth[i] < self.draft[i]:
+                    drag *= wet_frontal_fraction(self.flow_depth[i] / d) / self.afloat_wet_fraction[i]
+            self.drag_impulse[i] += drag * self.params.dt
+            total += drag
+        if ti.static(self.features.grounding):
+            normal = bed_normal_force(self.params.g, self.params.rho_w, self.density[i], self.volume[i], self.flow_depth[i], d)
+            total += bed_friction(self.velocity[i], normal, self.params.mu_bed, self.params.bed_slip_speed)
+        return total
+
+    @ti.func
+    def element_forces(self):
+        """Per element (gathered, no float atomics): contacts found and sorted, springs carried,
+        Eq. 4 contact forces and Eq. 3 torques, Eq. 1 drag and bed friction."""
+        old = self.parity[None]
+        new = 1 - old
+        for i in range(self.n_elements):
+            self.find_contacts(i, new)
+            self.carry_springs(i, old, new)
+            contact, torque, deepest = self.contact_forces(i, new)
+            self.force[i] = contact + self.fluid_and_bed_forces(i)
+            self.torque[i] = torque
+            self.overlap_peak[i] = ti.max(self.overlap_peak[i], deepest)
+
+    @ti.func
+    def place_elements(self, l, R):
+        """Elements of log l rebuilt from its reference shape (exact shape), velocities by Eq. 8."""
+        axis = axis_of(self.angle[l])
+        for k in range(self.first[l], self.first[l] + self.count[l]):
+            q = self.offset[k] * axis
+            self.position[k] = self.centroid[l] + q
+            self.velocity[k] = rigid_velocity(self.log_velocity[l], q, R)
+            self.spin[k] = self.omega[l]
+
+    @ti.func
+    def rigid_correction(self):
+        """Eqs. 5-9 per log: element velocities advanced by their forces (Eqs. 1-3), then
+        T = sum m u / M (Eq. 5) and R = sum (m u x q - I_p w) / I (Eq. 6, mass-weighted, the
+        elements' own spin included), omega = -R; the log moves as a whole (Eq. 9 for the centroid
+        and the angle) and its elements are rebuilt by Eq. 8."""
+        dt = self.params.dt
+        for l in range(self.n_logs):
+            axis = axis_of(self.angle[l])
+            momentum = ti.Vector([0.0, 0.0])
+            moment = 0.0
+            for k in range(self.first[l], self.first[l] + self.count[l]):
+                u = self.velocity[k] + self.force[k] / self.mass[k] * dt
+                w = self.spin[k] + self.torque[k] / self.spin_inertia[k] * dt
+                momentum += self.mass[k] * u
+                moment += rotational_velocity_term(self.mass[k], u, self.offset[k] * axis, self.spin_inertia[k], w)
+            T = momentum / self.log_mass[l]
+            R = moment / self.log_inertia[l]
+            self.log_velocity[l] = T
+            self.omega[l] = -R
+            self.centroid[l] += T * dt
+            self.angle[l] = wrap_angle(self.angle[l] - R * dt)
+            self.place_elements(l, R)
+
+    @ti.func
+    def step(self):
+        """One DEM step."""
+        self.hash.rebin(self.position)
+        self.element_forces()
+        self.rigid_correction()
+        self.parity[None] = 1 - self.parity[None]
+
+    @ti.kernel
+    def _advance_serial(self, n_substeps: ti.i32):
+        """n DEM steps in one launch, the steps serialized (small systems on the cpu)."""
+        ti.loop_config(serialize=True)
+        for _ in range(n_substeps):
+            self.step()
+
+    @ti.kernel
+    def _advance_parallel(self):
+        """One DEM step, each stage parallel (large systems, gpu)."""
+        self.step()
+
+    def advance(self, n_substeps: int = 1):
+        """Run ``n_substeps`` DEM steps of ``params.dt``; raises if a capacity overflowed."""
+        if self.serial:
+            self._advance_serial(n_substeps)
+        else:
+            for _ in range(n_substeps):
+                self._advance_parallel()
+        self.steps += n_substeps
+        self._check_capacity()
+
+    # ---------------------------------------------------------------- state
+    @ti.kernel
+    def _write_log_state(self, state: ti.types.ndarray()):
+        """Set every log from rows (x, y, angle, u, v, omega), rebuild its elements (Eq. 8 with
+        R = -omega) and forget the contact springs."""
+        for l in range(self.n_logs):
+            self.centroid[l] = ti.Vector([state[l, 0], state[l, 1]])
+            self.angle[l] = wrap_angle(state[l, 2])
+            self.log_velocity[l] = ti.Vector([state[l, 3], state[l, 4]])
+            self.omega[l] = state[l, 5]
+            self.place_elements(l, -self.omega[l])
+        for slot, i in self.n_contacts:
+            self.n_contacts[slot, i] = 0
+
+    @ti.kernel
+    def _read_log_state(self, state: ti.types.ndarray()):
+        for l in range(self.n_logs):
+            state[l, 0], state[l, 1] = self.centroid[l][0], self.centroid[l][1]
+            state[l, 2] = self.angle[l]
+            state[l, 3], state[l, 4] = self.log_velocity[l][0], self.log_velocity[l][1]
+            state[l, 5] = self.omega[l]
+
+    @ti.kernel
+    def _read_elements(self, out: ti.types.ndarray()):
+        for i in range(self.n_elements):
+            out[i, 0], out[i, 1] = self.position[i][0], self.position[i][1]
+            out[i, 2], out[i, 3] = self.velocity[i][0], self.velocity[i][1]
+
+    @ti.kernel
+    def _read_diagnostics(self, out: ti.types.ndarray()):
+        """out = (contacts dropped, elements not binned, peak overlap [m], element-element contact
+        entries, element-obstacle contact entries)."""
+        out[0] = self.contact_overflow[None]
+        out[1] = self.hash.overflow[None]
+        slot = self.parity[None]
+        for i in range(self.n_elements):
+            ti.atomic_max(out[2], self.overlap_peak[i])
+            for s in range(self.n_contacts[slot, i]):
+                if self.partner[slot, i, s] < self.n_elements:
+                    out[3] += 1.0
+                else:
+                    out[4] += 1.0
+
+    def _diagnostics(self) -> np.ndarray:
+        out = np.zeros(5)
+        self._read_diagnostics(out)
+        return out
+
+    def _check_capacity(self):
+        dropped_contacts, dropped_bins = self._diagnostics()[:2].astype(int)
+        if dropped_contacts:
+            raise RuntimeError(f"contact capacity exceeded: {dropped_contacts} contacts dropped; raise "
+                               f"DemParams.contact_capacity (now {self.params.contact_capacity})")
+        if dropped_bins:
+            raise RuntimeError(f"hash bucket capacity exceeded: {dropped_bins} elements not binned; raise "
+                               f"DemParams.bucket_capacity (now {self.hash.capacity})")
+
+    def set_log_state(self, centroid, angle, velocity, omega):
+        """Set every log's state (arrays (n,2), (n,), (n,2), (n,)); contact springs are forgotten."""
+        n = self.n_logs
+        state = np.hstack([np.reshape(centroid, (n, 2)), np.reshape(angle, (n, 1)),
+                           np.reshape(velocity, (n, 2)), np.reshape(omega, (n, 1))]).astype(np.float64)
+        self._write_log_state(state)
+
+    def log_state(self) -> dict[str, np.ndarray]:
+        """The state of every log: centroid (n,2) [m], angle (n,) [rad], velocity (n,2) [m/s],
+        omega (n,) [rad/s, anticlockwise]."""
+        state = np.zeros((self.n_logs, 6))
+        self._read_log_state(state)
+        return {"centroid": state[:, 0:2], "angle": state[:, 2], "velocity": state[:, 3:5], "omega": state[:, 5]}
+
+    def element_positions(self) -> np.ndarray:
+        """(n_elements, 2) element centres [m]."""
+        out = np.zeros((self.n_elements, 4))
+        self._read_elements(out)
+        return out[:, 0:2]
+
+    def element_velocities(self) -> np.ndarray:
+        """(n_elements, 2) element velocities [m/s]."""
+        out = np.zeros((self.n_elements, 4))
+        self._read_elements(out)
+        return out[:, 2:4]
+
+    @ti.kernel
+    def _write_flow(self, velocity: ti.types.ndarray(), depth: ti.types.ndarray()):
+        for i in range(self.n_elements):
+            self.flow_velocity[i] = ti.Vector([velocity[i, 0], velocity[i, 1]])
+            self.flow_depth[i] = depth[i]
+
+    def set_flow(self, velocity, depth=None):
+        """Prescribe the flow at the elements: velocity (n_elements, 2) or (2,) [m/s], depth
+        (n_elements,) or scalar [m] (default: deep water). The coupling writes the fields itself."""
+        n = self.n_elements
+        v = np.broadcast_to(np.asarray(velocity, dtype=np.float64), (n, 2)).copy()
+        h = np.broadcast_to(np.asarray(DEEP_WATER if depth is None else depth, dtype=np.float64), (n,)).copy()
+        self._write_flow(v, h)
+
+    def kinetic_energy(self) -> float:
+        """Translational plus rotational kinetic energy of all logs, with added mass [J]."""
+        state = self.log_state()
+        return float(0.5 * np.sum(self._log_mass_host * np.sum(state["velocity"] ** 2, axis=1))
+                     + 0.5 * np.sum(self._log_inertia_host * state["omega"] ** 2))
+
+    def momentum(self) -> np.ndarray:
+        """Total linear momentum of the logs, with added mass [kg m/s]."""
+        return np.sum(self._log_mass_host[:, None] * self.log_state()["velocity"], axis=0)
+
+    def angular_momentum(self) -> float:
+        """Total angular momentum about the origin, anticlockwise [kg m2/s]."""
+        state = self.log_state()
+        r, v = state["centroid"], state["velocity"]
+        orbital = self._log_mass_host * (r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0])
+        return float(np.sum(orbital + self._log_inertia_host * state["omega"]))
+
+    def contact_count(self) -> int:
+        """Current contacts: element pairs counted once, element-obstacle contacts once each."""
+        d = self._diagnostics()
+        return int(d[3]) // 2 + int(d[4])
+
+    def max_overlap(self) -> float:
+        """Largest contact overlap [m] seen since construction or :meth:`reset_max_overlap`."""
+        return float(self._diagnostics()[2])
+
+    @ti.kernel
+    def reset_max_overlap(self):
+        for i in range(self.n_elements):
+            self.overlap_peak[i] = 0.0
+
+    @ti.kernel
+    def reset_drag_impulse(self):
+        """Zero the per-element drag impulse the coupling hands back to the flow."""
+        for i in range(self.n_elements):
+            self.drag_impulse[i] = ti.Vector([0.0, 0.0])

@@ -1,0 +1,219 @@
+"""The result file DIR/<name>.h5: grid, snapshots of the flow fields, diagnostics (docs/output.md).
+
+Crash safety: every dataset that grows is chunked and resizable; a snapshot is written field by field
+and ``/snapshots/time`` is extended last, then the file is flushed. A run killed at any moment (even
+SIGKILL) leaves a file that opens and holds every snapshot flushed before the kill; the number of
+complete snapshots is ``len(/snapshots/time)`` (a field may hold one more, unfinished, row).
+``/run_status`` tells a finished run from one still running, killed or stopped by a guard.
+"""
+
+from __future__ import annotations
+
+import datetime
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from .. import __version__
+from ..simulation import boundary_flux_totals
+
+SCHEMA_VERSION = 1
+SNAPSHOT_FIELDS = ("h", "z_s", "u", "v")
+FIELD_UNITS = {"h": "m", "z_s": "m", "u": "m/s", "v": "m/s"}
+FIELD_MEANING = {"h": "water depth", "z_s": "water-surface elevation z_b + h", "u": "depth-averaged velocity, x",
+                 "v": "depth-averaged velocity, y"}
+SIDES = ("xi_min", "xi_max", "eta_min", "eta_max")
+STATUS = {"running": 0, "finished": 1, "aborted": 2, "interrupted": 3}
+DIAGNOSTICS = {  # name: (unit, meaning)
+    "time": ("s", "simulated time"),
+    "iteration": ("1", "time steps taken"),
+    "dt": ("s", "last time step"),
+    "volume": ("m3", "water stored in the channel"),
+    **{f"volume_in_{s}": ("m3", f"water that entered through side {s} since t = 0 (negative: left)") for s in SIDES},
+    "volume_balance_error": ("m3", "volume - volume(0) - sum of volume_in_* - volume added by depth clipping "
+                                    "(0 to round-off)"),
+    "max_courant": ("1", "largest Courant number over the cells in the last step"),
+}
+
+
+class ResultExists(FileExistsError):
+    """The result file exists and overwriting was not asked for."""
+
+
+class ResultVersionError(ValueError):
+    """The file was written with another layout (schema version)."""
+
+
+def result_path(out_dir: str | Path, name: str) -> Path:
+    return Path(out_dir) / f"{name}.h5"
+
+
+def check_writable(path: str | Path, overwrite: bool) -> None:
+    path = Path(path)
+    if path.exists() and not overwrite:
+        raise ResultExists(f"output file {str(path)!r} exists; pass --overwrite (overwrite=True) to replace it")
+
+
+def _growing(group, name, shape, dtype, unit, meaning):
+    ds = group.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype,
+                              chunks=(1, *shape) if shape else (256,))
+    ds.attrs["unit"], ds.attrs["meaning"] = unit, meaning
+    return ds
+
+
+def _append(ds, value) -> None:
+    n = ds.shape[0]
+    ds.resize(n + 1, axis=0)
+    ds[n] = value
+
+
+class HDF5Result:
+    """An open result file. :meth:`snapshot_writer` and :meth:`diagnostics_writer` give the two
+    callables to put on the Simulation's schedules; :meth:`close` marks the run's final status."""
+
+    def __init__(self, path: str | Path, geometry, scene=None, fields=SNAPSHOT_FIELDS, overwrite: bool = False,
+                 dtype=np.float64, xdmf: bool = True, attrs: dict | None = None):
+        self.path = Path(path)
+        check_writable(self.path, overwrite)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.fields = tuple(fields)
+        self.geometry = geometry
+        self._volume0 = None
+        grid = geometry.grid
+        self.file = h5py.File(self.path, "w")
+        f = self.file
+        f.attrs["schema_version"] = SCHEMA_VERSION
+        f.attrs["package"] = "taichi_driftwood"
+        f.attrs["package_version"] = __version__
+        f.attrs["created"] = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+        if scene is not None:
+            f.attrs["scene_name"] = scene.name
+            f.attrs["scene"] = scene.to_toml_text()  # validated, every default written out
+            f.attrs["scene_source"] = scene.source_text or ""  # the file as the user wrote it
+        for k, v in (attrs or {}).items():
+            f.attrs[k] = v
+        g = f.create_group("grid")
+        g.attrs["ni"], g.attrs["nj"] = grid.ni, grid.nj
+        for name, value, unit, meaning in (
+                ("x_node", grid.x_node, "m", "node x (ni+1, nj+1)"), ("y_node", grid.y_node, "m", "node y (ni+1, nj+1)"),
+                ("z_node", node_average(geometry.z_bed), "m", "bed elevation averaged to the nodes (ni+1, nj+1)"),
+                ("x_cell", grid.x_cell, "m", "cell centroid x (ni, nj)"), ("y_cell", grid.y_cell, "m", "cell centroid y"),
+                ("z_bed", geometry.z_bed, "m", "bed elevation at cell centres"), ("area", grid.area_cell, "m2", "cell area"),
+                ("manning", geometry.manning, "s/m^(1/3)", "Manning n per cell"),
+                ("s_cell", grid.s_cell, "m", "centreline distance of cell row i (ni,)")):
+            ds = g.create_dataset(name, data=np.asarray(value, dtype=np.float64))
+            ds.attrs["unit"], ds.attrs["meaning"] = unit, meaning
+        s = f.create_group("snapshots")
+        _growing(s, "time", (), np.float64, "s", "simulated time of each snapshot")
+        _growing(s, "iteration", (), np.int64, "1", "time steps taken")
+        for name in self.fields:
+            _growing(s, name, grid.shape, dtype, FIELD_UNITS[name], FIELD_MEANING[name])
+        d = f.create_group("diagnostics")
+        for name, (unit, meaning) in DIAGNOSTICS.items():
+            _growing(d, name, (), np.int64 if name == "iteration" else np.float64, unit, meaning)
+        status = f.create_dataset("run_status", data=np.array([STATUS["running"]], dtype=np.int8))
+        status.attrs["meaning"] = ", ".join(f"{v} = {k}" for k, v in STATUS.items())
+        f.flush()
+        self.xdmf_path = self.path.with_suffix(".xdmf") if xdmf else None
+        self._write_xdmf()
+
+    @property
+    def snapshot_count(self) -> int:
+        return self.file["snapshots/time"].shape[0]
+
+    # ---- writers ------------------------------------------------------------------------------------
+    def write_snapshot(self, sim) -> None:
+        state = sim.flow.get_state()
+        s = self.file["snapshots"]
+        for name in self.fields:
+            _append(s[name], state[name])
+        _append(s["iteration"], sim.clock.iteration)
+        _append(s["time"], sim.clock.time)  # last: it counts the complete snapshots
+        self.file.flush()
+        self._write_xdmf()
+
+    def write_diagnostics(self, sim) -> None:
+        flow = sim.flow
+        volume = float(flow.volume())
+        totals = boundary_flux_totals(flow)
+        clipped = float(getattr(flow, "clipped_volume", 0.0))
+        if self._volume0 is None:
+            self._volume0 = volume - sum(totals.values()) - clipped
+        d = self.file["diagnostics"]
+        row = {"iteration": sim.clock.iteration, "dt": sim.clock.last_dt, "volume": volume,
+               "volume_balance_error": volume - self._volume0 - sum(totals.values()) - clipped,
+               "max_courant": float(getattr(flow, "max_courant", np.nan))}
+        row.update({f"volume_in_{side}": totals.get(side, 0.0) for side in SIDES})
+        for name, value in row.items():
+            _append(d[name], value)
+        _append(d["time"], sim.clock.time)
+        self.file.flush()
+
+    def snapshot_writer(self):
+        return _Writer(self, self.write_snapshot)
+
+    def diagnostics_writer(self):
+        return _Writer(self, self.write_diagnostics)
+
+    def close(self, status: str = "finished") -> None:
+        if self.file is None:
+            return
+        self.file["run_status"][0] = STATUS[status]
+        self.file.close()
+        self.file = None
+
+    def _write_xdmf(self) -> None:
+        if self.xdmf_path is None:
+            return
+        from .xdmf import write_xdmf
+        if self.file is not None:
+            write_xdmf(self.xdmf_path, self.path.name, self.geometry.grid.shape, self.fields, self.snapshot_count,
+                       self.file["snapshots/time"][:], self.file[f"snapshots/{self.fields[0]}"].dtype.itemsize)
+
+
+class _Writer:
+    """A callable on a schedule; ``close`` closes the shared file (idempotent)."""
+
+    def __init__(self, result: HDF5Result, write):
+        self.result, self._write = result, write
+
+    def __call__(self, sim) -> None:
+        self._write(sim)
+
+    def close(self) -> None:
+        self.result.close()
+
+
+def node_average(cell: np.ndarray) -> np.ndarray:
+    """(ni+1, nj+1) average of the cells around each node (edge-padded)."""
+    c = np.pad(np.asarray(cell, dtype=np.float64), 1, mode="edge")
+    return 0.25 * (c[:-1, :-1] + c[1:, :-1] + c[:-1, 1:] + c[1:, 1:])
+
+
+# ---- reading ---------------------------------------------------------------------------------------
+
+def open_result(path: str | Path) -> h5py.File:
+    """Open a result file read-only, refusing one written with another schema version."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"result file {str(path)!r}: no such file")
+    f = h5py.File(path, "r")
+    version = f.attrs.get("schema_version")
+    if version != SCHEMA_VERSION:
+        f.close()
+        made = f"schema version {version}" if version is not None else "no schema version (not a taichi_driftwood result?)"
+        raise ResultVersionError(f"result file {str(path)!r} has {made}; this taichi_driftwood "
+                                 f"{__version__} reads schema version {SCHEMA_VERSION} (docs/output.md)")
+    return f
+
+
+def read_snapshots(path: str | Path, fields=None) -> dict[str, np.ndarray]:
+    """The complete snapshots as arrays: time (n,) and each field (n, ni, nj)."""
+    with open_result(path) as f:
+        s = f["snapshots"]
+        n = s["time"].shape[0]
+        names = fields or [k for k in SNAPSHOT_FIELDS if k in s]
+        out = {"time": s["time"][:n], "iteration": s["iteration"][:n]}
+        out.update({k: s[k][:n] for k in names})
+        return out

@@ -1,0 +1,302 @@
+"""The Simulation: a clock, the models it steps, and callbacks and output writers on schedules.
+
+After Oceananigans' ``Simulation``: every callback and writer carries a *schedule* (:class:`TimeInterval`,
+:class:`IterationInterval`); time steps come from the solver's CFL step and are shortened so that the
+clock lands exactly on every time a :class:`TimeInterval` asks for (snapshot times, the stop time).
+A guard for NaN/Inf and negative depth is installed by default; when it trips the run stops with one
+clear message (quantity, cell, time) and whatever the writers wrote before stays on disk.
+
+Nothing prints inside a step: the progress bar is a callback, run between steps and throttled.
+
+Stepping protocol: ``flow`` has ``stable_dt()`` and ``step(dt)``. When logs are coupled, ``coupling``
+provides ``stable_dt()`` (optional) and ``step(dt)``, which advances the flow and the logs together.
+"""
+
+import math
+import time as wallclock
+from dataclasses import dataclass, field
+from typing import Callable, Protocol
+
+import taichi as ti
+
+from .flow.solver import CourantError
+
+# Relative tolerance with which a clock time counts as having reached a scheduled time.
+SCHEDULE_TOLERANCE = 1e-9
+# Depth [m] below which a depth counts as negative (the scheme keeps h >= 0 to round-off).
+NEGATIVE_DEPTH_TOLERANCE = 1e-10
+
+
+class SimulationAborted(RuntimeError):
+    """A guard stopped the run; ``str(err)`` is one line: what, where, when."""
+
+
+# ---- schedules ------------------------------------------------------------------------------------
+
+class Schedule(Protocol):
+    def initialize(self, sim: "Simulation") -> None: ...
+    def __call__(self, sim: "Simulation") -> bool: ...
+    def next_time(self, sim: "Simulation") -> float: ...
+
+
+@dataclass
+class TimeInterval:
+    """Actuates at t0, t0 + interval, t0 + 2 interval, ... (t0: the clock time when the run starts);
+    the time step is shortened so the clock lands on each of these times exactly."""
+
+    interval: float
+    first: float | None = None
+    actuations: int = 0
+
+    def __post_init__(self):
+        if not self.interval > 0:
+            raise ValueError(f"TimeInterval.interval = {self.interval}: must be > 0 s")
+
+    def initialize(self, sim) -> None:
+        if self.first is None:
+            self.first = sim.clock.time
+            self.actuations = 0
+
+    def next_time(self, sim) -> float:
+        return self.first + self.actuations * self.interval
+
+    def __call__(self, sim) -> bool:
+        if sim.clock.time < self.next_time(sim) - SCHEDULE_TOLERANCE * self.interval:
+            return False
+        self.actuations = int(math.floor((sim.clock.time - self.first) / self.interval + SCHEDULE_TOLERANCE)) + 1
+        return True
+
+
+@dataclass
+class IterationInterval:
+    """Actuates every ``interval`` iterations (when iteration % interval == offset)."""
+
+    interval: int
+    offset: int = 0
+
+    def __post_init__(self):
+        if not (isinstance(self.interval, int) and self.interval >= 1):
+            raise ValueError(f"IterationInterval.interval = {self.interval}: must be an integer >= 1")
+
+    def initialize(self, sim) -> None:
+        pass
+
+    def next_time(self, sim) -> float:
+        return math.inf
+
+    def __call__(self, sim) -> bool:
+        return sim.clock.iteration % self.interval == self.offset
+
+
+# ---- the simulation -------------------------------------------------------------------------------
+
+@dataclass
+class Clock:
+    time: float = 0.0  # simulated time [s]
+    iteration: int = 0
+    last_dt: float = 0.0  # [s]
+
+
+@dataclass
+class Callback:
+    """``func(sim)`` called when ``schedule(sim)``; ``func`` may also define ``initialize(sim)`` and
+    ``finalize(sim)``, called at the start and the end of each run."""
+
+    func: Callable
+    schedule: Schedule
+    last_iteration: int | None = field(default=None, repr=False)
+
+
+class Simulation:
+    """Steps ``flow`` (and ``logs`` through ``coupling``) and calls callbacks, then output writers,
+    after every step whose schedule actuates (and once at the start of a run).
+
+    ``callbacks`` and ``output_writers`` are ordered dicts of :class:`Callback`; the NaN/negative-depth
+    guard is installed as ``callbacks["guard"]`` (remove it to run unguarded).
+    """
+
+    def __init__(self, flow, logs=None, coupling=None, *, name: str = "simulation", scene=None, geometry=None,
+                 dt_max: float = math.inf, guard_interval: int = 1):
+        self.flow, self.logs, self.coupling = flow, logs, coupling
+        self.name, self.scene, self.geometry = name, scene, geometry
+        self.dt_max = dt_max
+        self.clock = Clock(time=float(getattr(flow, "time", 0.0)))
+        self.stop_time: float | None = None
+        self.callbacks: dict[str, Callback] = {"guard": Callback(FlowGuard(flow), IterationInterval(guard_interval))}
+        self.output_writers: dict[str, Callback] = {}
+        self.wall_time = 0.0  # [s] spent in run()
+
+    def add_callback(self, name: str, func, schedule: Schedule) -> None:
+        self.callbacks[name] = Callback(func, schedule)
+
+    def add_writer(self, name: str, func, schedule: Schedule) -> None:
+        self.output_writers[name] = Callback(func, schedule)
+
+    # ---- stepping -----------------------------------------------------------------------------------
+    def stable_dt(self) -> float:
+        source = self.coupling if self.coupling is not None and hasattr(self.coupling, "stable_dt") else self.flow
+        return min(float(source.stable_dt()), self.dt_max)
+
+    def _next_stop(self) -> float:
+        times = [self.stop_time] + [c.schedule.next_time(self) for c in self._all()]
+        return min(t for t in times if t is not None and t > self.clock.time)
+
+    def time_step(self) -> None:
+        """One step: the CFL step, never exceeded, shortened to land exactly on the next scheduled time."""
+        dt = self.stable_dt()
+        if not (dt > 0 and math.isfinite(dt)):
+            raise SimulationAborted(f"t = {self.clock.time:.6g} s, iteration {self.clock.iteration}: "
+                                    f"the stable time step is {dt!r}")
+        target = self._next_stop()
+        remaining = target - self.clock.time
+        landing = remaining <= dt
+        if landing:
+            dt = remaining
+        elif remaining < 2.0 * dt:  # two equal steps rather than a full one and a sliver
+            dt = 0.5 * remaining
+        try:
+            (self.coupling if self.coupling is not None else self.flow).step(dt)
+        except (CourantError, FloatingPointError) as err:
+            raise SimulationAborted(f"t = {self.clock.time:.6g} s, iteration {self.clock.iteration}: {err}") from None
+        self.clock.iteration += 1
+        self.clock.last_dt = dt
+        self.clock.time = target if landing else self.clock.time + dt
+
+    def run(self, duration: float | None = None, *, until: float | None = None) -> None:
+        """Run for ``duration`` seconds of simulated time, or until the clock reads ``until``."""
+        if (duration is None) == (until is None):
+            raise ValueError("Simulation.run: give exactly one of duration or until")
+        self.stop_time = float(until) if until is not None else self.clock.time + float(duration)
+        start = wallclock.perf_counter()
+        for c in self._all():
+            c.schedule.initialize(self)
+            if hasattr(c.func, "initialize"):
+                c.func.initialize(self)
+        try:
+            self._actuate()
+            while self.clock.time < self.stop_time:
+                self.time_step()
+                self._actuate()
+        finally:
+            self.wall_time += wallclock.perf_counter() - start
+            for c in self._all():
+                if hasattr(c.func, "finalize"):
+                    c.func.finalize(self)
+
+    def _all(self) -> list[Callback]:
+        return list(self.callbacks.values()) + list(self.output_writers.values())
+
+    def _actuate(self) -> None:
+        for c in self._all():  # callbacks first: the guard stops a bad state before it is written
+            if c.last_iteration != self.clock.iteration and c.schedule(self):
+                c.last_iteration = self.clock.iteration
+                c.func(self)
+
+    def close(self) -> None:
+        """Close every writer that holds a file."""
+        for c in self._all():
+            if hasattr(c.func, "close"):
+                c.func.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
+# ---- default callbacks ----------------------------------------------------------------------------
+
+@ti.data_oriented
+class FlowGuard:
+    """Stops the run on NaN/Inf in h, hu, hv or on a negative depth, naming the cell and the time."""
+
+    NONFINITE, NEGATIVE = 1, 2
+
+    def __init__(self, flow):
+        self.flow = flow
+        self.bad = ti.field(ti.i32, shape=2)  # [0]: worst problem code, [1]: first flat cell index with it
+
+    @ti.kernel
+    def _scan(self, h: ti.template(), hu: ti.template(), hv: ti.template(), tolerance: ti.f64):
+        self.bad[0] = 0
+        self.bad[1] = 2**30
+        for i, j in h:
+            code = 0
+            if ti.math.isnan(h[i, j]) or ti.math.isinf(h[i, j]) or ti.math.isnan(hu[i, j]) or ti.math.isinf(hu[i, j]) \
+                    or ti.math.isnan(hv[i, j]) or ti.math.isinf(hv[i, j]):
+                code = self.NONFINITE
+            elif h[i, j] < -tolerance:
+                code = self.NEGATIVE
+            if code:
+                ti.atomic_max(self.bad[0], code)
+        for i, j in h:
+            bad = ti.math.isnan(h[i, j]) or ti.math.isinf(h[i, j]) or ti.math.isnan(hu[i, j]) or ti.math.isinf(hu[i, j]) \
+                or ti.math.isnan(hv[i, j]) or ti.math.isinf(hv[i, j])
+            if (self.bad[0] == self.NONFINITE and bad) or (self.bad[0] == self.NEGATIVE and h[i, j] < -tolerance):
+                ti.atomic_min(self.bad[1], i * h.shape[1] + j)
+
+    def __call__(self, sim) -> None:
+        flow = self.flow
+        self._scan(flow.h, flow.hu, flow.hv, NEGATIVE_DEPTH_TOLERANCE)
+        code, flat = (int(v) for v in self.bad.to_numpy())
+        if code == 0:
+            return
+        nj = flow.h.shape[1]
+        i, j = divmod(flat, nj)
+        h = float(flow.h[i, j])
+        what = "NaN or Inf in the flow state" if code == self.NONFINITE else f"negative depth h = {h:.3g} m"
+        where = f"cell (i={i}, j={j})"
+        grid = getattr(flow, "grid", None)
+        if grid is not None:
+            where += f" at x = {grid.x_cell[i, j]:.6g} m, y = {grid.y_cell[i, j]:.6g} m"
+        raise SimulationAborted(f"{what} in {where}, t = {sim.clock.time:.6g} s, iteration {sim.clock.iteration} "
+                                f"(last dt = {sim.clock.last_dt:.3g} s); the run stopped, output written before is kept")
+
+
+class ProgressBar:
+    """A rich progress bar with simulated time and ETA, updated between steps at most every
+    ``refresh`` seconds of wall time (on stderr, so piped output stays clean)."""
+
+    def __init__(self, refresh: float = 0.2, description: str | None = None):
+        self.refresh, self.description = refresh, description
+        self._progress = None
+        self._last = 0.0
+
+    def initialize(self, sim) -> None:
+        from rich.console import Console
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+        self._progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                                  TextColumn("t = {task.fields[t]:.4g} / {task.total:.4g} s"),
+                                  TextColumn("step {task.fields[it]}, dt = {task.fields[dt]:.3g} s"),
+                                  TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+                                  console=Console(stderr=True))
+        self._start = sim.clock.time
+        self._task = self._progress.add_task(self.description or sim.name, total=sim.stop_time - self._start,
+                                             t=sim.clock.time, it=sim.clock.iteration, dt=0.0)
+        self._progress.start()
+
+    def __call__(self, sim) -> None:
+        now = wallclock.perf_counter()
+        if self._progress is None or (now - self._last < self.refresh and sim.clock.time < sim.stop_time):
+            return
+        self._last = now
+        self._progress.update(self._task, completed=sim.clock.time - self._start, t=sim.clock.time,
+                              it=sim.clock.iteration, dt=sim.clock.last_dt)
+
+    def finalize(self, sim) -> None:
+        if self._progress is not None:
+            self._progress.update(self._task, completed=sim.clock.time - self._start, t=sim.clock.time,
+                                  it=sim.clock.iteration, dt=sim.clock.last_dt)
+            self._progress.stop()
+            self._progress = None
+
+
+def boundary_flux_totals(flow) -> dict[str, float]:
+    """Cumulative volume [m3] that entered through each side since the start (positive = in)."""
+    return {k: float(v) for k, v in flow.boundary_volume_total().items()}
+
+
+__all__ = ["Simulation", "Clock", "Callback", "TimeInterval", "IterationInterval", "FlowGuard", "ProgressBar",
+           "SimulationAborted", "boundary_flux_totals"]

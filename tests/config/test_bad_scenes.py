@@ -1,0 +1,160 @@
+"""Bad scenes are refused before anything is compiled, each with one line naming key, value and range.
+
+Every case starts from a shipped scene (so no test retypes a valid parameter) and breaks one thing.
+"""
+
+import copy
+import sys
+
+import numpy as np
+import pytest
+
+from taichi_driftwood.config import Scene, SceneError, find_scene
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:
+    import tomli as tomllib
+
+
+def base(name="straight_uniform"):
+    return tomllib.loads(find_scene(name).read_text())
+
+
+def put(d, dotted, value):
+    """A copy of d with the key at a dotted path set (value None deletes it)."""
+    d = copy.deepcopy(d)
+    *parents, last = dotted.split(".")
+    node = d
+    for p in parents:
+        node = node.setdefault(p, {})
+    if value is None:
+        node.pop(last, None)
+    else:
+        node[last] = value
+    return d
+
+
+def with_logs(d, **release):
+    d = copy.deepcopy(d)
+    d["logs"] = {"count": 10, "lengths": [8.0, 10.0], "release": {"s_start": 20.0, "s_end": 120.0, **release}}
+    return d
+
+
+PIER = {"shape": "circle", "s": 250.0, "eta": 0.5, "diameter": 1.0}
+FOREST = {"s_start": 100.0, "s_end": 200.0, "eta_from": 0.6, "eta_to": 1.0, "diameter": 0.3, "spacing": 2.0}
+
+CASES = [
+    # (id, scene dict, expected substrings of the one-line message)
+    ("unknown key", put(base(), "grid.widht", 50.0), ['grid.widht = 50.0: unknown key; did you mean "width"?']),
+    ("unknown section", put(base(), "flwo", {"order": 1}), ['flwo = {order = 1}: unknown key; did you mean "flow"?']),
+    ("unknown side", put(base(), "boundary.xi_mid", {"kind": "wall"}), ['boundary.xi_mid', 'did you mean "xi_min"?']),
+    ("negative width", put(base(), "grid.width", -5.0), ["grid.width = -5.0: out of range; allowed 0 < width"]),
+    ("integer as text", put(base(), "grid.nj", "ten"), ['grid.nj = "ten": expected an integer']),
+    ("fractional integer", put(base(), "grid.nj", 2.5), ["grid.nj = 2.5: expected an integer"]),
+    ("misspelt kind", put(base(), "grid.kind", "straigth"), ['grid.kind = "straigth": allowed values', 'did you mean "straight"?']),
+    ("key of another kind", put(base(), "grid.radius", 100.0), ["grid.radius = 100.0: not a key of grid.kind = 'straight'"]),
+    ("kind key missing", put(base(), "grid.length", None), ["grid.length: required when grid.kind = 'straight'"]),
+    ("bend too tight", put(base("bend_flow"), "grid.radius", 20.0), ["grid.radius = 20.0: must exceed grid.width/2 = 25 m"]),
+    ("courant too large", put(base(), "flow.courant", 1.5), ["flow.courant = 1.5: out of range; allowed 0 < courant <= 1"]),
+    ("order 3", put(base(), "flow.order", 3), ["flow.order = 3: allowed values 1, 2"]),
+    ("negative discharge", put(base(), "boundary.xi_min.discharge", -1.0), ["boundary.xi_min.discharge = -1.0: out of range"]),
+    ("hydrograph negative Q", put(put(base(), "boundary.xi_min.discharge", None), "boundary.xi_min.hydrograph",
+                                  [[0.0, 100.0], [60.0, -5.0]]),
+     ["boundary.xi_min.hydrograph[2] = [60.0, -5.0]: negative discharge"]),
+    ("hydrograph times fall", put(put(base(), "boundary.xi_min.discharge", None), "boundary.xi_min.hydrograph",
+                                  [[0.0, 100.0], [60.0, 200.0], [30.0, 150.0]]),
+     ["boundary.xi_min.hydrograph[3] = [30.0, 150.0]: times must rise strictly"]),
+    ("discharge and hydrograph", put(base(), "boundary.xi_min.hydrograph", [[0.0, 100.0]]),
+     ["boundary.xi_min.discharge = 200.0: inflow_discharge needs exactly one of discharge or hydrograph"]),
+    ("normal depth on a flat bed", put(put(base(), "bed.slope", 0.0), "initial", {"kind": "dry"}),
+     ["boundary.xi_max.slope: required: normal depth needs a slope > 0"]),
+    ("uniform flow on a flat bed", put(put(put(base(), "bed.slope", 0.0), "boundary.xi_max.slope", 0.01), "bed.slope", 0.0),
+     ["initial.kind = \"uniform\": uniform (normal-depth) flow needs bed.slope > 0"]),
+    ("zero roughness", put(base(), "bed.manning", 0.0), ["bed.manning = 0.0: out of range; allowed 0 < manning <= 0.5"]),
+    ("point bar beyond outlet", put(base(), "bed.point_bar", [{"side": "eta_max", "height": 0.5, "width_fraction": 0.3,
+                                                                 "s_start": 400.0, "s_end": 900.0}]),
+     ["bed.point_bar[1].s_end = 900.0: outside the reach"]),
+    ("point bar bad side", put(base(), "bed.point_bar", [{"side": "inner", "height": 0.5, "width_fraction": 0.3,
+                                                            "s_start": 100.0, "s_end": 200.0}]),
+     ['bed.point_bar[1].side = "inner": allowed values "eta_min", "eta_max"']),
+    ("pier outside the channel", put(base(), "pier", [{**PIER, "eta": 0.999, "diameter": 2.0}]),
+     ["pier[1].eta = 0.999: the pier reaches out of the channel"]),
+    ("pier beyond the outlet", put(base(), "pier", [{**PIER, "s": 600.0}]), ["pier[1].s = 600.0: beyond the outlet"]),
+    ("pier x, y outside", put(base(), "pier", [{"shape": "circle", "x": 100.0, "y": 80.0, "diameter": 1.0}]),
+     ["pier[1].x = [100.0, 80.0]: the pier's centre (x, y) lies outside the channel"]),
+    ("pier without position", put(base(), "pier", [{"shape": "circle", "diameter": 1.0}]),
+     ["pier[1].eta: required: a pier needs its position"]),
+    ("pier with two positions", put(base(), "pier", [{**PIER, "x": 250.0, "y": 0.0}]),
+     ["pier[1].x: give the position as s, eta or as x, y, not both"]),
+    ("piers overlap", put(base(), "pier", [PIER, {**PIER, "s": 250.5}]), ["pier[2]: overlaps pier[1]"]),
+    ("rectangle pier given a diameter", put(base(), "pier", [{**PIER, "shape": "rectangle"}]),
+     ["pier[1].diameter = 1.0: not a key of pier[1].shape = 'rectangle'"]),
+    ("trunks overlap", put(base(), "forest", [{**FOREST, "spacing": 0.2}]),
+     ["forest[1].spacing = 0.2: trunks overlap; allowed spacing > diameter = 0.3 m"]),
+    ("forest inverted", put(base(), "forest", [{**FOREST, "eta_from": 0.8, "eta_to": 0.2}]),
+     ["forest[1].eta_to = 0.2: must exceed eta_from = 0.8"]),
+    ("forest beyond outlet", put(base(), "forest", [{**FOREST, "s_end": 700.0}]), ["forest[1].s_end = 700.0: beyond the outlet"]),
+    ("log longer than the reach", put(with_logs(base()), "logs.lengths", [8.0, 600.0]),
+     ["logs.lengths[2] = 600.0: longer than the reach; allowed length < 500 m"]),
+    ("log negative length", put(with_logs(base()), "logs.lengths", [8.0, -1.0]), ["logs.lengths[2] = -1.0: out of range"]),
+    ("release beyond outlet", with_logs(base(), s_end=800.0), ["logs.release.s_end = 800.0: beyond the outlet"]),
+    ("release into a dry channel", put(with_logs(base()), "initial", {"kind": "dry"}),
+     ["logs.release.start = 0.0: the channel starts dry"]),
+    ("release above the water", put(with_logs(base()), "initial", {"kind": "still", "level": 0.5}),
+     ["logs.release: ", "dry or shallower than the log diameter at t = 0"]),
+    ("release region too small", put(with_logs(base(), s_end=22.0), "logs.count", 500),
+     ["logs.count = 500: the logs cover", "allowed at most 30%"]),
+    ("element gaps", put(with_logs(base()), "logs.element_spacing", 0.5),
+     ["logs.element_spacing = 0.5: elements would leave gaps"]),
+    ("release region missing", put(with_logs(base()), "logs.release", None),
+     ["logs.release: required key missing"]),
+    ("dem substeps word", put(base(), "dem.substeps", "many"), ['dem.substeps = "many": allowed \'auto\'']),
+    ("bad scene name", put(base(), "scene.name", "my/river"), ['scene.name = "my/river": must start with a letter']),
+    ("unknown arch", put(base(), "runtime.arch", "cuda2"), ['runtime.arch = "cuda2": allowed values', 'did you mean "cuda"?']),
+    ("unknown output field", put(base(), "output.fields", ["h", "w"]), ['output.fields[2] = "w": allowed values']),
+    ("checkpoints not yet", put(base(), "output.checkpoint_interval", 60.0), ["output.checkpoint_interval = 60.0: out of range"]),
+    ("missing run section", put(base(), "run", None), ["run: required key missing"]),
+    ("unknown preset", put(base(), "numerics", {"preset": "turbo"}), ['numerics.preset = "turbo": allowed values "balanced"']),
+    ("table expected", put(base(), "grid", 5), ["grid = 5: expected a table"]),
+    ("missing grid file", put(base(), "grid", {"kind": "file", "file": "nowhere.npz"}),
+     ['grid.file = "nowhere.npz": no such file']),
+]
+
+
+@pytest.mark.parametrize("raw, expected", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_bad_scene_is_refused_with_one_line(raw, expected):
+    with pytest.raises(SceneError) as err:
+        Scene.from_dict(raw)
+    message = str(err.value)
+    assert "\n" not in message
+    for part in expected:
+        assert part in message, message
+
+
+def test_at_least_25_distinct_bad_scenes():
+    assert len({c[0] for c in CASES}) == len(CASES) >= 25
+
+
+def test_grid_file_with_inverted_cells(tmp_path):
+    x, y = np.meshgrid(np.linspace(0, 10, 4), np.linspace(0, 5, 3), indexing="ij")
+    np.savez(tmp_path / "inverted.npz", x_node=x, y_node=-y)  # j runs clockwise: every cell inverted
+    raw = put(put(base(), "grid", {"kind": "file", "file": "inverted.npz"}), "initial", {"kind": "dry"})
+    raw["boundary"] = {}
+    with pytest.raises(SceneError, match=r'^grid.file = ".*inverted.npz": grid nodes: 6 inverted or degenerate cells'):
+        Scene.from_dict(raw, base_dir=tmp_path)
+
+
+def test_bed_file_of_the_wrong_shape(tmp_path):
+    np.savez(tmp_path / "bed.npz", z_bed=np.zeros((3, 3)))
+    raw = put(base(), "bed", {"file": "bed.npz", "slope": 0.01})
+    with pytest.raises(SceneError, match=r"^bed.file = .*: array 'z_bed' has shape \(3, 3\); the grid needs \(100, 10\)"):
+        Scene.from_dict(raw, base_dir=tmp_path)
+
+
+def test_invalid_toml_is_one_line(tmp_path):
+    path = tmp_path / "broken.toml"
+    path.write_text("[grid\nkind = 'straight'\n")
+    with pytest.raises(SceneError, match=r"not valid TOML") as err:
+        Scene.from_toml(path)
+    assert "\n" not in str(err.value)

@@ -1,0 +1,125 @@
+"""The result file: snapshots on the schedule, diagnostics that balance, refusal to overwrite, schema
+version, a guard that stops a bad run while keeping what was written, and an XDMF that ParaView reads."""
+
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+import pytest
+
+from taichi_driftwood.build import add_output, build_simulation
+from taichi_driftwood.config import Scene, find_scene
+from taichi_driftwood.output.hdf5 import (SCHEMA_VERSION, STATUS, ResultExists, ResultVersionError, open_result,
+                                          read_snapshots)
+from taichi_driftwood.simulation import SimulationAborted
+
+DURATION = 20.0  # s: two snapshot intervals of the shipped scene
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return Scene.from_toml(find_scene("straight_uniform"), overrides={"run": {"duration": DURATION}})
+
+
+@pytest.fixture(scope="module")
+def result(scene, tmp_path_factory):
+    out = tmp_path_factory.mktemp("out")
+    sim = build_simulation(scene)
+    res = add_output(sim, out)
+    sim.run(until=scene.run.duration)
+    res.close()
+    return out / f"{scene.name}.h5", sim
+
+
+def test_snapshots_land_exactly_on_the_schedule(scene, result):
+    path, sim = result
+    snaps = read_snapshots(path)
+    interval = scene.output.snapshot_interval
+    expected = np.arange(0.0, DURATION + 0.5 * interval, interval)
+    assert np.array_equal(snaps["time"], expected)  # exact: steps are shortened to land on them
+    assert sim.clock.time == DURATION
+    for name in scene.output.fields:
+        assert snaps[name].shape == (len(expected), *sim.geometry.grid.shape)
+        assert np.all(np.isfinite(snaps[name]))
+
+
+def test_layout_attributes_and_volume_balance(scene, result):
+    path, sim = result
+    with open_result(path) as f:
+        assert f.attrs["schema_version"] == SCHEMA_VERSION
+        assert Scene.from_text(f.attrs["scene"]) == scene
+        assert f.attrs["scene_source"] == find_scene("straight_uniform").read_text()
+        assert f["run_status"][0] == STATUS["finished"]
+        g = f["grid"]
+        assert g["x_node"].shape == (g.attrs["ni"] + 1, g.attrs["nj"] + 1)
+        assert np.allclose(g["z_bed"][:], sim.geometry.z_bed)
+        assert np.isclose(g["area"][:].sum(), sim.geometry.grid.total_area())
+        d = f["diagnostics"]
+        assert len(d["time"]) == len(f["snapshots/time"])
+        volume = d["volume"][:]
+        assert np.all(np.abs(d["volume_balance_error"][:]) <= 1e-10 * volume.max())
+        assert d["volume_in_xi_min"][-1] == pytest.approx(200.0 * DURATION, rel=1e-9)  # the inflow discharge
+        assert np.all(d["max_courant"][1:] > 0) and np.all(d["max_courant"][:] <= 1.0)
+
+
+def test_existing_result_is_never_overwritten_unasked(scene, result):
+    path, _ = result
+    before = path.read_bytes()
+    sim = build_simulation(scene)
+    with pytest.raises(ResultExists, match="exists; pass --overwrite"):
+        add_output(sim, path.parent)
+    assert path.read_bytes() == before
+
+
+def test_other_schema_version_is_refused_with_a_clear_message(result, tmp_path):
+    path, _ = result
+    other = tmp_path / "old.h5"
+    other.write_bytes(path.read_bytes())
+    with h5py.File(other, "r+") as f:
+        f.attrs["schema_version"] = SCHEMA_VERSION + 1
+    with pytest.raises(ResultVersionError, match=rf"has schema version {SCHEMA_VERSION + 1}; .* reads schema version "
+                                                 rf"{SCHEMA_VERSION}"):
+        open_result(other)
+    plain = tmp_path / "plain.h5"
+    with h5py.File(plain, "w") as f:
+        f["x"] = 1.0
+    with pytest.raises(ResultVersionError, match="no schema version"):
+        open_result(plain)
+
+
+def test_xdmf_is_well_formed_and_points_at_existing_datasets(result):
+    path, sim = result
+    root = ET.parse(path.with_suffix(".xdmf")).getroot()
+    collection = root.find("Domain/Grid")
+    assert collection.get("CollectionType") == "Temporal"
+    grids = collection.findall("Grid")
+    with h5py.File(path, "r") as f:
+        times = f["snapshots/time"][:]
+        assert [float(g.find("Time").get("Value")) for g in grids] == list(times)
+        ni, nj = sim.geometry.grid.shape
+        for g in grids:
+            assert g.find("Topology").get("TopologyType") == "2DSMesh"
+            assert g.find("Topology").get("Dimensions") == f"{ni + 1} {nj + 1}"
+            for item in g.iter("DataItem"):
+                if item.get("Format") != "HDF":
+                    continue
+                name, dataset = item.text.strip().split(":")
+                assert name == path.name
+                dims = tuple(int(v) for v in item.get("Dimensions").split())
+                assert f[dataset].shape == dims, dataset
+
+
+def test_guard_stops_a_bad_state_and_keeps_what_was_written(scene, tmp_path):
+    sim = build_simulation(scene)
+    res = add_output(sim, tmp_path)
+    sim.run(until=scene.output.snapshot_interval)  # two good snapshots: t = 0 and one interval
+    h = sim.flow.h.to_numpy()
+    h[3, 4] = np.nan
+    sim.flow.h.from_numpy(h)
+    with pytest.raises(SimulationAborted, match=r"NaN or Inf in the flow state in cell \(i=3, j=4\) at x = .* t = "):
+        sim.run(until=scene.run.duration)
+    res.close("aborted")
+    snaps = read_snapshots(tmp_path / f"{scene.name}.h5")
+    assert len(snaps["time"]) == 2 and np.all(np.isfinite(snaps["h"]))
+    with open_result(tmp_path / f"{scene.name}.h5") as f:
+        assert f["run_status"][0] == STATUS["aborted"]

@@ -1,0 +1,91 @@
+"""The command line, run as a user runs it: in a subprocess, on a shipped scene."""
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from taichi_driftwood.config import Scene, find_scene
+from taichi_driftwood.output.hdf5 import STATUS, read_snapshots
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = "straight_uniform"
+
+
+def cli(*args, **kwargs):
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    return subprocess.run([sys.executable, "-m", "taichi_driftwood", *args], capture_output=True, text=True, env=env,
+                          timeout=300, **kwargs)
+
+
+def popen(*args):
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    return subprocess.Popen([sys.executable, "-m", "taichi_driftwood", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env=env)
+
+
+def test_run_writes_the_expected_snapshots(tmp_path):
+    duration = 20.0
+    scene = Scene.from_toml(find_scene(SCENE), overrides={"run": {"duration": duration}})
+    done = cli("run", SCENE, "--out", str(tmp_path), "--duration", str(duration), "--threads", "2")
+    assert done.returncode == 0, done.stderr
+    assert "Traceback" not in done.stderr
+    snaps = read_snapshots(tmp_path / f"{SCENE}.h5")
+    assert len(snaps["time"]) == int(duration / scene.output.snapshot_interval) + 1
+    assert (tmp_path / f"{SCENE}.xdmf").is_file()
+    with h5py.File(tmp_path / f"{SCENE}.h5", "r") as f:
+        assert f["run_status"][0] == STATUS["finished"]
+        assert f.attrs["arch"] == "cpu" and f.attrs["precision"] == "f64"
+    assert f"{len(snaps['time'])} snapshots" in done.stdout
+
+    again = cli("run", SCENE, "--out", str(tmp_path), "--duration", str(duration))
+    assert again.returncode == 2
+    assert again.stderr.strip().splitlines() == [
+        f"error: output file {str(tmp_path / (SCENE + '.h5'))!r} exists; pass --overwrite (overwrite=True) to replace it"]
+
+
+def test_bad_scene_gives_one_line_and_exit_code_2(tmp_path):
+    text = find_scene(SCENE).read_text().replace("width = 50.0", "widht = 50.0")
+    (tmp_path / "bad.toml").write_text(text)
+    done = cli("run", str(tmp_path / "bad.toml"), "--out", str(tmp_path))
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == ['error: grid.widht = 50.0: unknown key; did you mean "width"?']
+    assert not list(tmp_path.glob("*.h5"))
+
+
+def test_check_and_unknown_scene():
+    assert cli("check", SCENE).returncode == 0
+    done = cli("check", "no_such_scene")
+    assert done.returncode == 2 and "no such file, nor a shipped scene" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_sigkill_mid_run_leaves_a_file_with_every_snapshot_written(tmp_path):
+    """Kill -9 during a long run: the file opens and holds every snapshot flushed before the kill."""
+    proc = popen("run", SCENE, "--out", str(tmp_path), "--duration", "1e6", "--quiet", "--threads", "2")
+    xdmf = tmp_path / f"{SCENE}.xdmf"
+    seen = 0
+    deadline = time.monotonic() + 240
+    try:
+        while seen < 4 and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+            if xdmf.is_file():  # rewritten after each flushed snapshot
+                seen = len(re.findall(r'<Grid Name="snapshot_', xdmf.read_text()))
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    assert seen >= 4, proc.stderr.read().decode()
+    snaps = read_snapshots(tmp_path / f"{SCENE}.h5")
+    n = len(snaps["time"])
+    assert n >= seen
+    interval = Scene.from_toml(find_scene(SCENE)).output.snapshot_interval
+    assert np.array_equal(snaps["time"], interval * np.arange(n))
+    assert np.all(np.isfinite(snaps["h"])) and np.all(snaps["h"][:, :, :] > 0)
+    with h5py.File(tmp_path / f"{SCENE}.h5", "r") as f:
+        assert f["run_status"][0] == STATUS["running"]  # killed: never marked finished
