@@ -27,13 +27,15 @@ from .locate import ElementLocator
 class FlowLogCoupler:
     """Exchanges velocity (flow -> logs) and drag (logs -> flow) between a FlowSolver and a LogSystem."""
 
-    def __init__(self, grid, flow, logs, max_substeps: int = 400):
+    def __init__(self, grid, flow, logs, max_substeps: int = 400, start_time: float = 0.0):
         if max_substeps < 1:
             raise ValueError(f"coupling max_substeps = {max_substeps}: allowed range >= 1")
         self.flow = flow
         self.logs = logs
         self.max_substeps = max_substeps
         self.dt_dem = logs.params.dt
+        self.start_time = start_time  # the logs enter the water (the flow runs alone before) [s]
+        self.dem_time = start_time  # the logs' own clock: DEM steps taken x dt_dem after the release [s]
         self.area_cell = ti.field(float, shape=grid.shape)  # [m2]
         self.area_cell.from_numpy(grid.area_cell)
         self.locator = ElementLocator(grid, logs.n_elements)
@@ -41,21 +43,33 @@ class FlowLogCoupler:
         self.substeps_last = 0
         self.lost_elements = 0
 
-    def substeps_for(self, dt_flow_max: float) -> int:
-        """DEM substeps per flow update: as many as fit in the flow's CFL step, within max_substeps."""
-        return int(max(1, min(self.max_substeps, np.floor(dt_flow_max / self.dt_dem * (1 + 1e-12)))))
+    @property
+    def released(self) -> bool:
+        return self.flow.time >= self.start_time * (1 - 1e-12)
 
-    def step(self, dt_flow_max: float) -> float:
-        """Advance flow and logs together by n_sub DEM substeps (<= dt_flow_max); returns dt."""
-        n_sub = self.substeps_for(dt_flow_max)
-        dt = n_sub * self.dt_dem
+    def stable_dt(self) -> float:
+        """The flow's CFL step; before the release shortened to land on it, after it at most
+        ``max_substeps`` DEM steps (the speed/accuracy knob of the coupling)."""
+        dt = float(self.flow.stable_dt())
+        if not self.released:
+            return min(dt, self.start_time - self.flow.time)
+        return min(dt, self.max_substeps * self.dt_dem)
+
+    def step(self, dt: float) -> None:
+        """Advance flow and logs together by dt [s]. The DEM takes the whole number of substeps that
+        keeps its clock within dt_dem / 2 of the flow's; the water is handed exactly the momentum the
+        logs took during them."""
+        if not self.released:
+            self.flow.step(dt)
+            return
+        n_sub = max(1, int(round((self.flow.time + dt - self.dem_time) / self.dt_dem)))
         self.sample_flow_at_elements()
         self.logs.reset_drag_impulse()
         self.logs.advance(n_sub)
         self.hand_reaction_to_flow(dt)
         self.flow.step(dt)
+        self.dem_time += n_sub * self.dt_dem
         self.substeps_last = n_sub
-        return dt
 
     # ---------------------------------------------------------------- flow -> logs
     def sample_flow_at_elements(self) -> None:

@@ -437,12 +437,13 @@ class FlowSolver:
 
     @ti.func
     def _ghost_bed(self, side: ti.template(), ic, jc):
-        """Bed of the ghost cell [m]: extrapolated linearly from the two inside cells along the normal,
-        so that the boundary cell feels the bed slope through its boundary face as interior cells do."""
+        """Bed of the ghost cell [m]: for inflow, stage and normal depth extrapolated linearly from the
+        two inside cells along the normal, so that the boundary cell feels the bed slope through its
+        boundary face as interior cells do; for a free side the inside bed (zero gradient of all)."""
         di, dj = ti.static(INWARD_STEP[side])
         z_in = self.z_bed[ic, jc]
         z_next = z_in
-        if ti.static(self.faces_across[side] > 1):
+        if ti.static(self.faces_across[side] > 1 and self.kinds[side] != BoundaryKind.FREE):
             z_next = self.z_bed[ic + di, jc + dj]
         return 2.0 * z_in - z_next
 

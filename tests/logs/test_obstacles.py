@@ -24,7 +24,7 @@ def test_coulomb_sliding_along_a_bank_decelerates_at_mu_g_effective():
     c = 0.5 * P.rho_w * P.C_D * A2 * shape.diameter ** 2
     a = P.mu * c * U * U / ref.masses[0]
     times, speeds = [], []
-    for n in range(450):
+    for n in range(600):
         flow = np.zeros((system.n_elements, 2))
         flow[:, 0] = system.log_state()["velocity"][0, 0]
         flow[:, 1] = -U

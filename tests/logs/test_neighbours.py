@@ -1,0 +1,88 @@
+"""Sparse contact search: agrees with brute force, is deterministic, and reports overflow."""
+
+import numpy as np
+import pytest
+
+from taichi_driftwood.logs import DemParams, LogShape, LogSystem, Obstacles
+from taichi_driftwood.logs.neighbours import buckets_host, cells_host
+
+from log_scenes import NO_DRAG, straight_channel
+
+
+def random_heap(n_logs: int, seed: int, params: DemParams = DemParams(), **kwargs) -> LogSystem:
+    """Logs of mixed lengths (one with a root wad) dropped at random in a 6 m x 6 m square."""
+    rng = np.random.default_rng(seed)
+    shapes = [LogShape(float(rng.choice([1.0, 2.0, 3.0])), 0.2) for _ in range(n_logs - 1)]
+    shapes.append(LogShape(2.0, 0.2, root_wad_diameter=0.4))
+    return LogSystem(shapes, rng.uniform(-3.0, 3.0, (n_logs, 2)), rng.uniform(0.0, np.pi, n_logs),
+                     rng.normal(0.0, 0.5, (n_logs, 2)), params=params, **kwargs)
+
+
+def test_hashed_search_finds_exactly_the_brute_force_contacts():
+    system = random_heap(40, seed=3, features=NO_DRAG)
+    x = system.element_positions()
+    r = system.radius.to_numpy()
+    log = system.log_of.to_numpy()
+    distance = np.linalg.norm(x[:, None] - x[None], axis=2)
+    touching = (distance < r[:, None] + r[None]) & (log[:, None] != log[None])
+    expected = np.count_nonzero(np.triu(touching))
+    assert expected > 20            # a heap with many contacts, across cell boundaries
+    system.advance(1)               # the search runs on the positions before the step
+    assert system.contact_count() == expected
+
+
+def test_device_hash_equals_host_hash():
+    system = random_heap(10, seed=5, features=NO_DRAG)
+    system.advance(1)
+    x_before = system.element_positions()   # binned at the start of the next step
+    system.advance(1)
+    cells = cells_host(x_before, system.cell_size)
+    np.testing.assert_array_equal(system.hash.cell.to_numpy(), cells)
+    np.testing.assert_array_equal(system.hash.bucket.to_numpy(), buckets_host(cells, system.hash.mask))
+
+
+def jam(loop: str) -> LogSystem:
+    system = random_heap(30, seed=7, params=DemParams(loop=loop),
+                         obstacles=straight_channel(8.0, n=9, circles=[[4.0, 4.0, 0.5]]))
+    system.set_log_state(system.log_state()["centroid"] + [0.0, 4.0], system.log_state()["angle"],
+                         system.log_state()["velocity"], system.log_state()["omega"])
+    system.set_flow([3.0, 0.0])
+    system.advance(400)
+    return system
+
+
+def test_runs_are_bitwise_reproducible_and_loop_strategies_agree():
+    first, second, parallel = jam("serial"), jam("serial"), jam("parallel")
+    assert first.contact_count() > 10
+    np.testing.assert_array_equal(first.element_positions(), second.element_positions())
+    # each element sums its own contacts in partner order: threads cannot change the result
+    np.testing.assert_array_equal(first.element_positions(), parallel.element_positions())
+    np.testing.assert_array_equal(first.element_velocities(), parallel.element_velocities())
+
+
+def test_contact_capacity_overflow_is_reported():
+    # the middle element of a cross touches three others: more than a capacity of 2
+    shapes = [LogShape(0.2, 0.2)] * 4
+    system = LogSystem(shapes, [[0.0, 0.0], [0.19, 0.0], [-0.19, 0.0], [0.0, 0.19]], [0.0] * 4,
+                       params=DemParams(contact_capacity=2), features=NO_DRAG)
+    with pytest.raises(RuntimeError, match="contact capacity exceeded"):
+        system.advance(1)
+
+
+def test_bucket_overflow_is_reported():
+    shapes = [LogShape(0.2, 0.2)] * 3
+    system = LogSystem(shapes, [[0.05, 0.05], [0.06, 0.05], [0.07, 0.05]], [0.0] * 3,
+                       params=DemParams(bucket_capacity=2), features=NO_DRAG)
+    with pytest.raises(RuntimeError, match="bucket capacity exceeded"):
+        system.advance(1)
+
+
+def test_obstacle_bins_hold_every_obstacle_near_an_element():
+    """Thousands of trees: an element next to any of them finds it through its own cell."""
+    rng = np.random.default_rng(11)
+    trees = np.column_stack([rng.uniform(0, 200, 2000), rng.uniform(0, 200, 2000), np.full(2000, 0.15)])
+    probes = trees[:50, :2] + [0.2, 0.0]     # an element overlapping each of 50 trees by 0.05 m
+    shapes = [LogShape(0.2, 0.2)] * 50
+    system = LogSystem(shapes, probes, np.zeros(50), obstacles=Obstacles(circles=trees), features=NO_DRAG)
+    system.advance(1)
+    assert system.contact_count() >= 50
