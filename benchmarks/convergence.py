@@ -274,12 +274,15 @@ def bend_superelevation(nj: int, order: int, grid_kind: str = "aligned") -> Outc
 
 # --- the study: resolutions, table, figures ----------------------------------------------------------
 
+STANDARD = (("aligned", 1), ("aligned", 2), ("perturbed", 2))  # (grid kind, order) runs of a case
+
+
 @dataclass(frozen=True)
 class Case:
     run: object  # case(n, order, grid_kind) -> Outcome
     resolutions: tuple[int, ...]  # n: cells along the channel (bend: across; Thacker: per side)
     norm: str  # what Outcome.error measures
-    kinds: tuple[str, ...] = GRID_KINDS
+    configs: tuple[tuple[str, int], ...] = STANDARD
     profile_label: str = "s [m]"
     quick: tuple[int, ...] = ()  # resolutions for --quick
 
@@ -287,16 +290,16 @@ class Case:
 CASES = {
     "lake_at_rest": Case(lake_at_rest, (25, 50, 100), "max |z_s - 0.15 m| (wet) + max |u| after 200 steps",
                          quick=(25, 50, 100)),
-    "stoker": Case(stoker, (100, 200, 400, 800), "L1 of h [m] at t = 2.5 s", quick=(50, 100, 200)),
-    "ritter": Case(ritter, (100, 200, 400, 800), "L1 of h [m] at t = 2.5 s", quick=(50, 100, 200)),
-    "bump_subcritical": Case(bump_subcritical, (25, 50, 100, 200), "L1 of h [m], steady", quick=(25, 50, 100)),
+    "stoker": Case(stoker, (100, 200, 400), "L1 of h [m] at t = 2.5 s", quick=(50, 100, 200)),
+    "ritter": Case(ritter, (100, 200, 400), "L1 of h [m] at t = 2.5 s", quick=(50, 100, 200)),
+    "bump_subcritical": Case(bump_subcritical, (25, 50, 100), "L1 of h [m], steady", quick=(25, 50, 100)),
     "bump_transcritical_jump": Case(bump_transcritical_jump, (50, 100, 200), "L1 of h [m], steady",
                                     quick=(25, 50, 100)),
     "manning_uniform": Case(manning_uniform, (25, 50, 100), "L1 of h - h_n [m], steady", quick=(25, 50, 100)),
-    "thacker": Case(thacker, (25, 50, 100), "L1 of h [m] after one period", ("aligned", "perturbed"),
-                    "x [m] (row y = 2 m)", quick=(20, 40, 80)),
+    "thacker": Case(thacker, (25, 50, 100), "L1 of h [m] after one period", profile_label="x [m] (row y = 2 m)",
+                    quick=(20, 40, 80)),
     "bend_superelevation": Case(bend_superelevation, (4, 8, 16), "|rise / (U^2 B / (g r)) - 1| at the apex",
-                                ("aligned",), "r [m] (apex section)", quick=(4, 8, 12)),
+                                (("aligned", 1), ("aligned", 2)), "r [m] (apex section)", quick=(4, 8, 12)),
 }
 
 
@@ -308,10 +311,9 @@ def measured_orders(ns, errors):
 
 
 def study(name: str, case: Case, quick: bool):
-    """Every kind x order x resolution of one case: {(kind, order): [(n, Outcome), ...]}."""
+    """Every configuration x resolution of one case: {(kind, order): [(n, Outcome), ...]}."""
     ns = case.quick if quick else case.resolutions
-    return {(kind, order): [(n, case.run(n, order, kind)) for n in ns]
-            for kind in case.kinds for order in (1, 2)}
+    return {(kind, order): [(n, case.run(n, order, kind)) for n in ns] for kind, order in case.configs}
 
 
 def table(name: str, case: Case, results) -> str:
@@ -340,19 +342,20 @@ def figure(name: str, case: Case, results, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
-    first = results[(case.kinds[0], 1)]
+    kind0 = case.configs[0][0]
+    first = results[(kind0, 1)]
     n_fine, exact_run = first[-1]
     if np.all(np.isfinite(exact_run.h_exact)):
         left.plot(exact_run.s, exact_run.h_exact, "k-", lw=1, label="exact")
     for order, style in ((1, "o"), (2, "s")):
-        o = results[(case.kinds[0], order)][-1][1]
+        o = results[(kind0, order)][-1][1]
         left.plot(o.s, o.h, style, ms=3, mfc="none", label=f"order {order}, n = {n_fine}")
-    left.set(xlabel=case.profile_label, ylabel="h or z_s [m]", title=f"{name}: {case.kinds[0]} grid")
+    left.set(xlabel=case.profile_label, ylabel="h or z_s [m]", title=f"{name}: {kind0} grid")
     left.legend(fontsize=8)
     for (kind, order), runs in results.items():
         ns, errors = np.array([n for n, _ in runs]), np.array([o.error for _, o in runs])
         right.loglog(ns, np.maximum(errors, 1e-17), "-o" if order == 1 else "-s", ms=4, label=f"{kind}, order {order}")
-    ns = np.array(case.quick and [n for n, _ in first] or case.resolutions, float)
+    ns = np.array([n for n, _ in first], float)
     e0 = max(o.error for runs in results.values() for _, o in runs[:1])
     if e0 > 1e-12:
         for p, ls in ((1, ":"), (2, "--")):

@@ -235,7 +235,8 @@ class LogSystem:
                 overlap, normal = self.obstacles.contact(j - self.n_elements, x, r)
             arm = r - 0.5 * overlap
             du = pair_relative_velocity(u, w, arm, u_j, w_j, arm_j, normal)
-            f, spring = spring_dashpot(self.spring[slot, i, s], du, stiffness, damping, self.params.mu, self.params.dt, self.params.no_tension)
+            f, spring = spring_dashpot(self.spring[slot, i, s], du, stiffness, damping,
+                                       self.params.mu, self.params.dt, self.params.no_tension)
             self.spring[slot, i, s] = spring
             total += contact_force_on_element(f, normal)
             torque -= arm * f[1]
@@ -256,7 +257,8 @@ class LogSystem:
             self.drag_impulse[i] += drag * self.params.dt
             total += drag
         if ti.static(self.features.grounding):
-            normal = bed_normal_force(self.params.g, self.params.rho_w, self.density[i], self.volume[i], self.flow_depth[i], d)
+            normal = bed_normal_force(self.params.g, self.params.rho_w, self.density[i], self.volume[i],
+                                      self.flow_depth[i], d)
             total += bed_friction(self.velocity[i], normal, self.params.mu_bed, self.params.bed_slip_speed)
         return total
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from taichi_driftwood.logs import DemFeatures, DemParams, LogShape, LogSystem, reference_log
+from taichi_driftwood.logs import DemParams, LogShape, LogSystem, reference_log
 
 from log_scenes import NO_DRAG, PAPER_LOG, pair, run_until_apart
 

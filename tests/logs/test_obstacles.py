@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from taichi_driftwood.logs import DemFeatures, DemParams, LogShape, LogSystem, Obstacles, reference_log
+from taichi_driftwood.logs import DemParams, LogShape, LogSystem, Obstacles, reference_log
 from taichi_driftwood.logs.shapes import A2
 
 from log_scenes import NO_DRAG, straight_channel

@@ -1,0 +1,54 @@
+"""A scheduled callback that watches the logs: caught-by bookkeeping and a history kept for figures.
+
+Reads the log state once per call (one host copy), feeds the :class:`AccumulationTracker`, and keeps
+the time series the demo's figures and the HDF5 log writer use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class LogHistory:
+    time: list = field(default_factory=list)  # [s]
+    caught_per_catcher: list = field(default_factory=list)  # (n_catchers,) logs per catcher
+    ratio: list = field(default_factory=list)  # accumulation ratio
+    mean_speed: list = field(default_factory=list)  # mean speed of released logs [m/s]
+    max_overlap: list = field(default_factory=list)  # largest element overlap since the last call [m]
+    contacts: list = field(default_factory=list)  # element contacts in force
+    lost_elements: list = field(default_factory=list)  # elements found outside the channel
+
+
+class LogMonitor:
+    """Call on a schedule: ``monitor(sim)``. ``latest`` holds the last log state read."""
+
+    def __init__(self, logs, coupling, tracker, lengths, diameters):
+        self.logs, self.coupling, self.tracker = logs, coupling, tracker
+        self.length = np.asarray(lengths, dtype=np.float64)
+        self.diameter = np.asarray(diameters, dtype=np.float64)
+        self.element_log = logs.log_of.to_numpy()[: logs.n_elements]
+        self.element_radius = logs.radius.to_numpy()[: logs.n_elements]
+        self.history = LogHistory()
+        self.latest: dict | None = None
+
+    def __call__(self, sim) -> None:
+        released = np.full(self.logs.n_logs, self.coupling.released)
+        state = self.logs.log_state()
+        speed = np.linalg.norm(state["velocity"], axis=1)
+        caught = self.tracker.update(sim.clock.time, speed, released, self.logs.element_positions(),
+                                     self.element_radius, self.element_log)
+        overlap = float(self.logs.max_overlap())
+        self.logs.reset_max_overlap()
+        h = self.history
+        h.time.append(sim.clock.time)
+        h.caught_per_catcher.append(self.tracker.counts())
+        h.ratio.append(self.tracker.ratio())
+        h.mean_speed.append(float(speed[released].mean()) if released.any() else 0.0)
+        h.max_overlap.append(overlap)
+        h.contacts.append(int(self.logs.contact_count()))
+        h.lost_elements.append(int(self.coupling.lost_elements))
+        self.latest = dict(state, speed=speed, released=released, caught_by=caught, caught=caught >= 0,
+                           length=self.length, diameter=self.diameter)

@@ -1,0 +1,208 @@
+"""The paper's two scenes end to end: ``python -m taichi_driftwood.demo bend`` (or ``forest``).
+
+What you should see: 100 logs released as a cluster near the inlet spread in the current, follow
+it into the bend (logs near the inner bank move towards the centre) and lodge on the four piers at
+the apex, where the jam raises the water upstream (the dam-up, printed in cm and drawn against the
+same flow without logs). In ``forest`` the trees on the inner-bank bar catch logs at the forest's
+upstream edge.
+
+Writes to OUT (default ``out/<scene>``): <scene>.gif (top view: flow speed, logs to scale, caught
+logs red), <scene>.h5 + .xdmf (flow snapshots, diagnostics, log states), accumulation.png,
+profiles.png, final.png; then prints a summary (logs caught per pier, dam-up, run time).
+
+``--quick`` is a smoke run (30 logs, 20 s after the release); ``--paper`` the paper's numerics
+(cells 5 m x 1 m, dt = 5e-4 s) and its 20 minutes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+SCENES = ("bend", "forest")
+QUICK = {"logs": {"count": 30}, "run_after_release": 20.0, "frame_interval": 1.0}
+PAPER = {"grid": {"nj": 50}, "dem": {"dt": 5e-4}, "run": {"duration": 1200.0}}
+FRAME_INTERVAL = 2.0  # simulated seconds between GIF frames
+MONITOR_INTERVAL = 1.0  # simulated seconds between accumulation checks and log rows in the HDF5
+
+
+def scene_raw(name: str) -> tuple[dict, str]:
+    """The shipped scene as the raw TOML dict, and its text."""
+    from ..config.scene import tomllib
+    text = resources.files("taichi_driftwood.scenes").joinpath(f"{name}.toml").read_text(encoding="utf-8")
+    return tomllib.loads(text), text
+
+
+def _merge(raw: dict, changes: dict) -> dict:
+    out = dict(raw)
+    for section, values in changes.items():
+        out[section] = {**out.get(section, {}), **values}
+    return out
+
+
+def build(name: str = "bend", quick: bool = False, paper: bool = False, duration: float | None = None,
+          seed: int | None = None):
+    """The validated scene of the demo with its flags applied."""
+    from ..config import Scene
+    if name not in SCENES:
+        raise ValueError(f"demo scene = {name!r}: allowed values are {', '.join(SCENES)}")
+    raw, text = scene_raw(name)
+    if paper:
+        raw = _merge(raw, PAPER)
+    if quick:
+        release_start = raw["logs"]["release"]["start"]
+        raw = _merge(raw, {"logs": {**raw["logs"], **QUICK["logs"]},
+                           "run": {"duration": release_start + QUICK["run_after_release"]},
+                           "output": {"snapshot_interval": 5.0}})
+    if duration is not None:
+        raw = _merge(raw, {"run": {"duration": duration}})
+    if seed is not None:
+        raw = _merge(raw, {"logs": {**raw["logs"], "release": {**raw["logs"]["release"], "seed": seed}}})
+    return Scene.from_dict(raw, source_text=text)
+
+
+def reference_surface(scene, geometry) -> np.ndarray:
+    """z_s at the end of the same run without logs (the baseline of the dam-up)."""
+    from ..build import build_simulation
+    sim = build_simulation(scene, geometry=geometry, with_logs=False)
+    sim.run(until=scene.run.duration)
+    return sim.flow.get_state()["z_s"]
+
+
+def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = True, frame_interval: float = FRAME_INTERVAL):
+    """Run the scene with logs, write every output, return the summary dict."""
+    from ..analysis import dam_up
+    from ..analysis.monitor import LogMonitor
+    from ..build import add_output, build_flow
+    from ..build_logs import build_logs
+    from ..config import make_geometry
+    from ..config.geometry import pier_centre, tree_positions
+    from ..output.figures import accumulation_figure, profile_figure
+    from ..output.logs_hdf5 import LogWriter
+    from ..output.render import Obstacles2D, TopViewRenderer, pier_outline, write_gif
+    from ..simulation import IterationInterval, ProgressBar, Simulation, TimeInterval
+
+    wall0 = time.perf_counter()
+    geometry = make_geometry(scene)
+    grid = geometry.grid
+    flow = build_flow(scene, geometry)
+    logs, coupling, tracker = build_logs(scene, geometry, flow)
+    sim = Simulation(flow, logs=logs, coupling=coupling, name=scene.name, scene=scene, geometry=geometry)
+    result = add_output(sim, out_dir, overwrite=overwrite)
+    lengths = [scene.logs.length_of(k) for k in range(logs.n_logs)]
+    monitor = LogMonitor(logs, coupling, tracker, lengths, np.full(logs.n_logs, scene.logs.diameter))
+    sim.add_callback("logs", monitor, TimeInterval(MONITOR_INTERVAL))
+    sim.add_writer("hdf5_logs", LogWriter(result, monitor, tracker.labels), TimeInterval(MONITOR_INTERVAL))
+
+    outlines = []
+    for pier in scene.pier:
+        from ..build_logs import pier_heading
+        centre = pier_centre(grid, pier)
+        if pier.shape == "circle":
+            outlines.append(pier_outline(centre, diameter=pier.diameter))
+        else:
+            outlines.append(pier_outline(centre, length=pier.length, width=pier.width,
+                                         angle_deg=np.degrees(pier_heading(grid, pier))))
+    trees = np.concatenate([tree_positions(grid, p) for p in scene.forest]) if scene.forest else np.zeros((0, 2))
+    radii = np.concatenate([np.full(len(tree_positions(grid, p)), 0.5 * p.diameter) for p in scene.forest]) \
+        if scene.forest else np.zeros(0)
+    renderer = TopViewRenderer(grid, Obstacles2D(outlines, trees, radii), field="speed", vmax=5.0)
+    frames = []
+
+    def capture(s):
+        frames.append(renderer.frame(s.clock.time, s.flow.get_state(), monitor.latest if coupling.released else None))
+
+    sim.add_callback("frames", capture, TimeInterval(frame_interval))
+    if progress:
+        sim.add_callback("progress", ProgressBar(description=f"{scene.name} (with logs)"), IterationInterval(1))
+    status = "finished"
+    try:
+        sim.run(until=scene.run.duration)
+    except KeyboardInterrupt:
+        status = "interrupted"
+    finally:
+        result.close(status)
+    wall_logs = time.perf_counter() - wall0
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    gif = write_gif(out_dir / f"{scene.name}.gif", frames, fps=8.0)
+    renderer.frame(sim.clock.time, flow.get_state(), monitor.latest).convert("RGB").save(out_dir / "final.png")
+    renderer.close()
+    accumulation_figure(out_dir / "accumulation.png", monitor.history, tracker.labels, logs.n_logs)
+
+    z_with = flow.get_state()["z_s"]
+    z_without = reference_surface(scene, geometry)
+    s_piers = float(np.mean([p.s for p in scene.pier if p.s is not None] or [grid.length / 2]))
+    profile_eta = 0.3 if scene.name == "bend" else 0.9  # between piers 1 and 2; or pier 4 and the inner bank
+    profile_figure(out_dir / "profiles.png", grid, z_with, z_without, profile_eta, s_piers - 10.0,
+                   (s_piers - 150.0, s_piers + 60.0),
+                   "between piers 1 and 2" if profile_eta < 0.5 else "between pier 4 and the inner bank")
+    rise = dam_up(grid, z_with, z_without, s_piers, wet=flow.get_state()["h"] > 0.01)
+    state = monitor.latest
+    summary = {
+        "scene": scene.name, "status": status, "simulated_s": sim.clock.time, "logs": logs.n_logs,
+        "elements": logs.n_elements, "caught": dict(zip(tracker.labels, tracker.counts().tolist())),
+        "accumulation_ratio": tracker.ratio(), "dam_up_max_cm": 100 * rise["max"],
+        "dam_up_section_cm": 100 * rise["section_mean"], "dam_up_section_s": rise["section_s"],
+        "lost_elements_max": max(monitor.history.lost_elements or [0]),
+        "max_overlap_m": max(monitor.history.max_overlap or [0.0]),
+        "volume_balance_error_m3": float(_last_diagnostic(result.path, "volume_balance_error")),
+        "wall_s": time.perf_counter() - wall0, "wall_logs_run_s": wall_logs, "frames": len(frames),
+        "gif": str(gif), "h5": str(result.path), "logs_in_water": int(state["released"].sum()) if state else 0,
+    }
+    return summary
+
+
+def _last_diagnostic(path, name):
+    import h5py
+    with h5py.File(path, "r") as f:
+        d = f[f"diagnostics/{name}"]
+        return d[-1] if d.shape[0] else np.nan
+
+
+def print_summary(summary: dict) -> None:
+    print(f"\n{summary['scene']}: {summary['status']} at t = {summary['simulated_s']:.0f} s "
+          f"({summary['logs']} logs, {summary['elements']} elements)")
+    for label, count in summary["caught"].items():
+        print(f"  caught at {label}: {count}")
+    print(f"  accumulation ratio: {summary['accumulation_ratio']:.2f}")
+    print(f"  dam-up upstream of the piers: max {summary['dam_up_max_cm']:.1f} cm, width-averaged "
+          f"{summary['dam_up_section_cm']:.1f} cm at s = {summary['dam_up_section_s']:.0f} m")
+    print(f"  volume balance error: {summary['volume_balance_error_m3']:.3g} m3; elements outside the channel: "
+          f"{summary['lost_elements_max']}; largest overlap {1000 * summary['max_overlap_m']:.1f} mm")
+    print(f"  run time: {summary['wall_s']:.0f} s wall ({summary['frames']} frames) -> {summary['gif']}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m taichi_driftwood.demo", description=__doc__.split("\n\n")[0])
+    p.add_argument("scene", choices=SCENES)
+    p.add_argument("--out", help="output folder (default: out/<scene>)")
+    p.add_argument("--quick", action="store_true", help="short smoke run")
+    p.add_argument("--paper", action="store_true", help="the paper's numerics and its 20 minutes")
+    p.add_argument("--duration", type=float, help="simulated seconds (overrides the scene)")
+    p.add_argument("--seed", type=int, help="release seed (overrides the scene)")
+    p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "vulkan", "gpu"))
+    p.add_argument("--threads", type=int)
+    p.add_argument("--overwrite", action="store_true", help="replace an existing result")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = p.parse_args(argv)
+    from ..config import SceneError
+    from ..output.hdf5 import ResultExists, check_writable, result_path
+    try:
+        scene = build(args.scene, quick=args.quick, paper=args.paper, duration=args.duration, seed=args.seed)
+        out = Path(args.out or f"out/{args.scene}")
+        check_writable(result_path(out, scene.name), args.overwrite)
+    except (SceneError, ValueError, ResultExists) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    from .. import runtime
+    runtime.init(args.arch, scene.runtime.precision, args.threads or scene.runtime.threads)
+    summary = run_demo(scene, out, overwrite=args.overwrite, progress=not args.quiet,
+                       frame_interval=QUICK["frame_interval"] if args.quick else FRAME_INTERVAL)
+    print_summary(summary)
+    return 0

@@ -1,0 +1,53 @@
+"""The /logs group of the result file: log shapes, log states over time, caught flags and by what,
+contact counts and the coupling diagnostics (docs/output.md). Same crash-safety rule as the flow
+snapshots: ``/logs/time`` grows last and the file is flushed after each row."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .hdf5 import _append, _growing
+
+
+class LogWriter:
+    """Scheduled writer of one row of log states, after the :class:`LogMonitor` has run."""
+
+    def __init__(self, result, monitor, catcher_labels):
+        self.result, self.monitor = result, monitor
+        n = monitor.logs.n_logs
+        g = result.file.create_group("logs")
+        g.attrs["catchers"] = np.array(catcher_labels, dtype="S")
+        g.attrs["caught_by_meaning"] = "index into the catchers attribute (pier 1 = 0, ...), -1 = not caught"
+        for name, value, unit in (("length", monitor.length, "m"), ("diameter", monitor.diameter, "m")):
+            ds = g.create_dataset(name, data=value)
+            ds.attrs["unit"] = unit
+        self.rows = {
+            "centroid": _growing(g, "centroid", (n, 2), np.float64, "m", "log centroid x, y"),
+            "angle": _growing(g, "angle", (n,), np.float64, "rad", "axis angle anticlockwise from +x"),
+            "velocity": _growing(g, "velocity", (n, 2), np.float64, "m/s", "centroid velocity"),
+            "omega": _growing(g, "omega", (n,), np.float64, "rad/s", "angular velocity, anticlockwise"),
+            "released": _growing(g, "released", (n,), np.int8, "1", "1 once the log is in the water"),
+            "caught_by": _growing(g, "caught_by", (n,), np.int32, "1", "catcher index or -1"),
+            "caught_per_catcher": _growing(g, "caught_per_catcher", (len(catcher_labels),), np.int32, "1",
+                                           "logs caught at each catcher"),
+            "accumulation_ratio": _growing(g, "accumulation_ratio", (), np.float64, "1", "caught / released"),
+            "contacts": _growing(g, "contacts", (), np.int64, "1", "element contacts in force"),
+            "max_overlap": _growing(g, "max_overlap", (), np.float64, "m", "largest overlap since the last row"),
+            "dem_substeps": _growing(g, "dem_substeps", (), np.int64, "1", "DEM substeps of the last flow step"),
+            "lost_elements": _growing(g, "lost_elements", (), np.int64, "1", "elements outside the channel"),
+        }
+        self.time = _growing(g, "time", (), np.float64, "s", "simulated time of each row")
+        result.file.flush()
+
+    def __call__(self, sim) -> None:
+        m = self.monitor.latest
+        h = self.monitor.history
+        values = {"centroid": m["centroid"], "angle": m["angle"], "velocity": m["velocity"], "omega": m["omega"],
+                  "released": m["released"], "caught_by": m["caught_by"],
+                  "caught_per_catcher": h.caught_per_catcher[-1], "accumulation_ratio": h.ratio[-1],
+                  "contacts": h.contacts[-1], "max_overlap": h.max_overlap[-1],
+                  "dem_substeps": self.monitor.coupling.substeps_last, "lost_elements": h.lost_elements[-1]}
+        for name, ds in self.rows.items():
+            _append(ds, values[name])
+        _append(self.time, sim.clock.time)
+        self.result.file.flush()
