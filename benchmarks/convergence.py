@@ -303,11 +303,14 @@ CASES = {
 }
 
 
+ROUND_OFF_ERROR = 1e-14  # below this an error is round-off and has no order
+
+
 def measured_orders(ns, errors):
-    """p_k = log(e_k / e_k+1) / log(n_k+1 / n_k); nan where an error is zero."""
+    """p_k = log(e_k / e_k+1) / log(n_k+1 / n_k); nan where an error is at round-off."""
     ns, errors = np.asarray(ns, float), np.asarray(errors, float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.log(errors[:-1] / errors[1:]) / np.log(ns[1:] / ns[:-1])
+    errors = np.where(errors > ROUND_OFF_ERROR, errors, np.nan)
+    return np.log(errors[:-1] / errors[1:]) / np.log(ns[1:] / ns[:-1])
 
 
 def study(name: str, case: Case, quick: bool):

@@ -41,6 +41,7 @@ HEUN_WEIGHT = 0.5  # SSP-RK2: u_new = (u0 + (u1 + dt L(u1))) / 2
 BISECTION_STEPS = 60  # normal-depth water level: bracket halvings (below f64 round-off)
 BRACKET_DOUBLINGS = 40  # normal-depth water level: doublings of the first 1 m bracket
 INFLOW_WETTING_FRACTION = 0.5  # inflow ghost depth >= this x critical depth (fills a dry inlet; Fr <= 2.8)
+GHOST_SIZE = 5  # per boundary face: ghost h, z_s, u, v, z_b
 FLUX_SIZE = 5  # per face: mass flux, momentum to the minus cell (2), momentum to the plus cell (2)
 
 
@@ -84,6 +85,7 @@ class FlowSolver:
         shape = (ni, nj)
         self.faces_per_side = (nj, nj, ni, ni)  # in SIDES order
         self.faces_across = (ni, ni, nj, nj)  # cells from each side to the opposite one
+        self.max_faces_per_side = max(ni, nj)
         z_bed = _cell_array(z_bed, shape, "z_bed")
         manning = _cell_array(manning, shape, "manning")
         if np.any(manning <= 0):
@@ -131,6 +133,8 @@ class FlowSolver:
         self.side_value = ti.field(float, len(SIDES))  # INFLOW: Q / sum(K L) [1/m]; NORMAL_DEPTH, STAGE: level [m]
         self.side_value.from_numpy(np.array([spec.stage if spec.kind is BoundaryKind.STAGE else 0.0
                                              for spec in self.boundaries]))
+        self.ghost_xiface = ti.Vector.field(GHOST_SIZE, float, (2, nj))  # beyond xi_min, xi_max
+        self.ghost_etaface = ti.Vector.field(GHOST_SIZE, float, (ni, 2))  # beyond eta_min, eta_max
         self.step_diag = ti.field(float, DIAG_SIZE)
         self.max_rate = ti.field(float, ())
 
@@ -184,10 +188,10 @@ class FlowSolver:
         if not dt > 0:
             raise ValueError(f"step: dt = {dt} must be > 0 s")
         if self.params.order is Order.FIRST:
-            self._stage(dt, dt, self._discharges(self.time), True, True)
+            self._stage(dt, dt, self._discharges(self.time), 1, 1)
         else:
-            self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time), True, False)
-            self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time + dt), False, True)
+            self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time), 1, 0)
+            self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time + dt), 0, 1)
         diag = self.step_diag.to_numpy().astype(np.float64)
         courant = float(diag[DIAG_COURANT])
         if not courant <= self.params.courant_limit:
@@ -219,14 +223,17 @@ class FlowSolver:
     # ================================================================================ Taichi kernels
 
     @ti.kernel
-    def _stage(self, dt: float, flux_weight: float, discharge: ti.types.vector(4, float),
-               first: ti.template(), last: ti.template()):
-        """One stage: section values, xi- and eta-face fluxes (Eqs. 11-13), cell update with sources."""
+    def _stage(self, dt: float, flux_weight: float, discharge: ti.types.vector(4, ti.f64), first: ti.i32,
+               last: ti.i32):
+        """One stage: boundary sections and ghosts, xi- and eta-face fluxes (Eqs. 11-13), cell update
+        with sources. ``first``: the stage starts the step; ``last``: it ends it (sources applied)."""
         for _ in range(1):  # serial: boundary sections (Q spread by conveyance, normal-depth levels)
-            if ti.static(first):
+            if first:
                 for d in range(DIAG_SIZE):
                     self.step_diag[d] = 0.0
             self._section_values(discharge)
+        for k in range(self.max_faces_per_side):
+            self._store_ghosts(k)
         for i, j in self.flux_xiface:
             if i == 0:
                 self.flux_xiface[i, j] = self._boundary_flux(XI_MIN, j, flux_weight)
@@ -247,11 +254,13 @@ class FlowSolver:
             self._update_cell(i, j, dt, first, last)
 
     @ti.kernel
-    def _measure_max_rate(self, discharge: ti.types.vector(4, float)):
+    def _measure_max_rate(self, discharge: ti.types.vector(4, ti.f64)):
         """Largest signal rate [1/s] over the cells and boundary ghosts (for stable_dt)."""
         for _ in range(1):
             self._section_values(discharge)
             self.max_rate[None] = 0.0
+        for k in range(self.max_faces_per_side):
+            self._store_ghosts(k)
         for i, j in self.h:
             ti.atomic_max(self.max_rate[None], self._cell_and_ghost_rate(i, j))
 
@@ -265,7 +274,7 @@ class FlowSolver:
     # ======================================================================= cell update and sources
 
     @ti.func
-    def _update_cell(self, i, j, dt, first: ti.template(), last: ti.template()):
+    def _update_cell(self, i, j, dt, first, last):
         """Continuity and momentum from the face fluxes (Eqs. 11-13), then the sources of Eqs. 14-17."""
         h, hu, hv = self.h[i, j], self.hu[i, j], self.hv[i, j]
         ti.atomic_max(self.step_diag[DIAG_COURANT], dt * self._cell_and_ghost_rate(i, j))
@@ -275,7 +284,7 @@ class FlowSolver:
         h_new = h + dt * (west[0] - east[0] + south[0] - north[0]) / area
         hu_new = hu + dt * (west[3] - east[1] + south[3] - north[1]) / area
         hv_new = hv + dt * (west[4] - east[2] + south[4] - north[2]) / area
-        if ti.static(first):
+        if first:
             self.h_start[i, j], self.hu_start[i, j], self.hv_start[i, j] = h, hu, hv
         else:
             h_new = HEUN_WEIGHT * (self.h_start[i, j] + h_new)
@@ -284,7 +293,7 @@ class FlowSolver:
         if h_new < 0.0:  # only beyond the positivity Courant limit: counted, never silent
             self.step_diag[DIAG_CLIPPED] += -h_new * area
             h_new, hu_new, hv_new = 0.0, 0.0, 0.0
-        if ti.static(last):
+        if last:
             if h_new > self.params.h_dry:
                 hu_new, hv_new = implicit_resistance(hu_new, hv_new, h_new, self._resistance(i, j, h_new), dt)
                 hu_new += dt * self.log_force[i, j][0] / self.params.rho
@@ -327,7 +336,8 @@ class FlowSolver:
         if 0 <= ni < self.ni and 0 <= nj < self.nj:
             value = self._primitive(ni, nj)
         else:
-            value = self._ghost_primitive(ti.static(SIDE_OF_STEP[(di, dj, step)]), i, j)
+            ghost = self._ghost_value(ti.static(SIDE_OF_STEP[(di, dj, step)]), j if ti.static(di == 1) else i)
+            value = ti.Vector([ghost[0], ghost[1], ghost[2], ghost[3]])
         return value
 
     @ti.func
@@ -405,9 +415,9 @@ class FlowSolver:
     def _viscous_flux(self, i, j, di: ti.template(), dj: ti.template(), normal):
         """Depth-averaged Reynolds stress through the face a|b per unit length: -nu_t h d(u, v)/dn,
         with the face gradient from the metrics (grad = xi_x d/dxi + eta_x d/deta, ...) averaged over a, b."""
-        nuh_a, nuh_b = self._eddy_viscosity_depth(i, j), self._eddy_viscosity_depth(i + di, j + dj)
         stress = ti.Vector([0.0, 0.0])
-        if nuh_a > 0.0 and nuh_b > 0.0:
+        if self.h[i, j] > self.params.h_dry and self.h[i + di, j + dj] > self.params.h_dry:
+            nuh_a, nuh_b = self._eddy_viscosity_depth(i, j), self._eddy_viscosity_depth(i + di, j + dj)
             along = self._cell_velocity(i + di, j + dj) - self._cell_velocity(i, j)
             across = 0.5 * (self._across_difference(i, j, di, dj) + self._across_difference(i + di, j + dj, di, dj))
             m = 0.5 * (self.metric_cell[i, j] + self.metric_cell[i + di, j + dj])
@@ -466,19 +476,32 @@ class FlowSolver:
         return h, u, v, z_ghost
 
     @ti.func
-    def _ghost_primitive(self, side: ti.template(), i, j):
-        """(h, z_s, u, v) of the ghost beyond side for boundary cell (i, j) (walls: the mirror image)."""
-        k = j if ti.static(side in (XI_MIN, XI_MAX)) else i
-        length, normal, ic, jc = self._boundary_face(side, k)
-        value = ti.Vector([0.0, 0.0, 0.0, 0.0])
-        if ti.static(self.kinds[side] == BoundaryKind.WALL):
-            value = self._primitive(i, j)
-            un = value[2] * normal[0] + value[3] * normal[1]
-            value[2] -= 2.0 * un * normal[0]
-            value[3] -= 2.0 * un * normal[1]
+    def _store_ghosts(self, k):
+        """Ghost states (h, z_s, u, v, z_b) beyond face k of every side, from the inside cell centres."""
+        for side in ti.static(range(len(SIDES))):
+            if k < ti.static(self.faces_per_side[side]):
+                length, normal, ic, jc = self._boundary_face(side, k)
+                value = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0])
+                if ti.static(self.kinds[side] == BoundaryKind.WALL):  # the mirror image
+                    centre = self._primitive(ic, jc)
+                    un = centre[2] * normal[0] + centre[3] * normal[1]
+                    value = ti.Vector([centre[0], centre[1], centre[2] - 2.0 * un * normal[0],
+                                       centre[3] - 2.0 * un * normal[1], self.z_bed[ic, jc]])
+                else:
+                    hg, ug, vg, zg = self._ghost(side, ic, jc, normal)
+                    value = ti.Vector([hg, hg + zg, ug, vg, zg])
+                if ti.static(side in (XI_MIN, XI_MAX)):
+                    self.ghost_xiface[side - XI_MIN, k] = value
+                else:
+                    self.ghost_etaface[k, side - ETA_MIN] = value
+
+    @ti.func
+    def _ghost_value(self, side: ti.template(), k):
+        value = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0])
+        if ti.static(side in (XI_MIN, XI_MAX)):
+            value = self.ghost_xiface[side - XI_MIN, k]
         else:
-            hg, ug, vg, zg = self._ghost(side, i, j, normal)
-            value = ti.Vector([hg, hg + zg, ug, vg])
+            value = self.ghost_etaface[k, side - ETA_MIN]
         return value
 
     @ti.func
@@ -497,7 +520,8 @@ class FlowSolver:
         if ti.static(self.kinds[side] == BoundaryKind.WALL):
             flux = -sign * wall_flux(h, u, v, -sign * normal[0], -sign * normal[1], g)
         else:
-            hg, ug, vg, zg = self._ghost(side, ic, jc, normal)
+            ghost = self._ghost_value(side, k)
+            hg, ug, vg, zg = ghost[0], ghost[2], ghost[3], ghost[4]
             h_inside, h_ghost = hydrostatic_depths(face[1], z_face, hg + zg, zg)
             if ti.static(self.kinds[side] == BoundaryKind.INFLOW_DISCHARGE):
                 flux = physical_flux(hg, ug, vg, normal[0], normal[1], g)  # mass flux q_j exactly
@@ -595,9 +619,8 @@ class FlowSolver:
                 else:
                     on_side, k = j == self.nj - 1, i
                 if on_side:
-                    length, normal, ic, jc = self._boundary_face(side, k)
-                    hg, ug, vg, zg = self._ghost(side, i, j, normal)
-                    rate = ti.max(rate, self._rate(i, j, hg, ug, vg))
+                    ghost = self._ghost_value(side, k)
+                    rate = ti.max(rate, self._rate(i, j, ghost[0], ghost[2], ghost[3]))
         return rate
 
     def _discharges(self, t: float):

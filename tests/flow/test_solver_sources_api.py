@@ -51,7 +51,7 @@ def test_eddy_viscosity_diffuses_a_shear_layer_and_conserves_momentum():
     u = np.where(grid.eta_fraction_cell < 0.5, 1.0, 0.0)
     solvers = []
     for turbulence in ("none", "zero_equation"):
-        solver = FlowSolver(grid, 0.0, 1e-4, FlowParams(order=1, turbulence=turbulence),
+        solver = FlowSolver(grid, 0.0, 0.03, FlowParams(order=1, turbulence=turbulence),
                             {"xi_min": BoundarySpec.free(), "xi_max": BoundarySpec.free()})
         solver.set_state(np.ones(grid.shape), u, 0 * u)
         solver.step(0.02)

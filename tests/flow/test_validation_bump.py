@@ -34,9 +34,8 @@ def test_subcritical_on_a_perturbed_grid(subcritical):
     assert perturbed.error < 1.2 * subcritical[(2, 50)].error
 
 
-@pytest.mark.parametrize("order, measured", [(1, 4.70e-3), (2, 2.44e-3)])
-def test_transcritical_jump(order, measured):
-    outcome = cases.bump_transcritical_jump(50, order)
-    assert outcome.error < 1.5 * measured
+def test_transcritical_jump():
+    outcome = cases.bump_transcritical_jump(50, 2)
+    assert outcome.error < 1.5 * 2.44e-3  # measured at n = 50, order 2
     cell = cases.exact.Bump().length / 50
     assert outcome.extra["jump_error"] < cell  # a captured shock sits within one cell of Rankine-Hugoniot

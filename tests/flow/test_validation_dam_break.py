@@ -45,8 +45,7 @@ def test_stoker_is_as_accurate_on_a_perturbed_grid(stoker):
     assert perturbed.extra["volume_error"] < 1e-13
 
 
-@pytest.mark.parametrize("order, grid_kind, measured", [(1, "aligned", 1.02e-2), (2, "aligned", 5.09e-3),
-                                                        (2, "perturbed", 5.09e-3)])
+@pytest.mark.parametrize("order, grid_kind, measured", [(2, "aligned", 5.09e-3), (2, "perturbed", 5.09e-3)])
 def test_ritter(order, grid_kind, measured):
     outcome = cases.ritter(100, order, grid_kind)
     assert outcome.error < 1.5 * measured

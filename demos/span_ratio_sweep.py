@@ -1,0 +1,50 @@
+"""The paper's Fig. 3: accumulation ratio against span ratio (log length / pier span).
+
+What you should see: almost no logs caught while the logs are shorter than the 10 m span (span ratio
+< 1) and a sharp rise above it: a log longer than the gap between two piers lodges across them.
+
+    python demos/span_ratio_sweep.py --out out/sweep                  # local process pool
+    python demos/span_ratio_sweep.py --scheduler tcp://HOST:8786       # a Dask cluster
+
+Each member runs the bend scene with every log of one length and one release seed; the figure
+shows the mean over seeds and their range. Copy this file and edit LENGTHS, SEEDS, COUNT.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from taichi_driftwood.demo.driftwood import scene_raw
+from taichi_driftwood.sweep import members, run_all, span_ratio_figure, span_ratio_table, write_results
+
+LENGTHS = (6.0, 8.0, 9.0, 10.0, 11.0, 12.0, 14.0)  # [m]; span 10 m: span ratios 0.6 .. 1.4
+SEEDS = (1, 2, 3)
+COUNT = 40  # logs per member
+SPAN = 10.0  # pier centre spacing of the bend scene [m]
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--out", default="out/sweep")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--scheduler", help="Dask scheduler address (optional extra 'dask')")
+    p.add_argument("--duration", type=float, default=240.0, help="simulated seconds per member")
+    p.add_argument("--lengths", type=float, nargs="+", default=LENGTHS)
+    p.add_argument("--seeds", type=int, nargs="+", default=SEEDS)
+    p.add_argument("--count", type=int, default=COUNT)
+    args = p.parse_args(argv)
+    raw, _ = scene_raw("bend")
+    items = members(raw, args.lengths, args.seeds, count=args.count, duration=args.duration)
+    results = run_all(items, workers=args.workers, scheduler=args.scheduler)
+    table = span_ratio_table(results, SPAN)
+    out = Path(args.out)
+    write_results(out, results, table)
+    span_ratio_figure(out / "span_ratio.png", table)
+    print("span ratio  mean   min    max   (accumulation ratio over seeds)")
+    for row in table.values():
+        print(f"{row['span_ratio']:9.2f}  {row['mean']:.2f}  {row['min']:.2f}  {row['max']:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

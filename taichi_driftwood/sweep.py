@@ -1,0 +1,117 @@
+"""Ensembles: the span-ratio sweep of the paper's Fig. 3 (accumulation ratio against log length /
+span), run member by member in a process pool on this machine or on a Dask cluster.
+
+A member is a scene dict (the shipped scene with its log length and release seed replaced); each
+worker process initialises Taichi once and runs members headless, returning the accumulation.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+_worker_settings: dict | None = None
+
+
+@dataclass(frozen=True)
+class Member:
+    length: float  # [m]
+    seed: int
+    raw: dict  # the scene as raw TOML dict
+
+
+def members(raw: dict, lengths, seeds, count: int | None = None, duration: float | None = None) -> list[Member]:
+    """One member per (length, seed): every log of the member has that length."""
+    out = []
+    for length in lengths:
+        for seed in seeds:
+            logs = {**raw["logs"], "lengths": [float(length)],
+                    "release": {**raw["logs"]["release"], "seed": int(seed)}}
+            if count is not None:
+                logs["count"] = int(count)
+            changed = {**raw, "logs": logs, "scene": {**raw["scene"], "name": f"{raw['scene']['name']}_L{length:g}_s{seed}"}}
+            if duration is not None:
+                changed["run"] = {**raw.get("run", {}), "duration": float(duration)}
+            out.append(Member(float(length), int(seed), changed))
+    return out
+
+
+def run_member(member: Member, arch: str = "cpu", threads: int = 1) -> dict:
+    """Run one member headless (in a worker process) and return its accumulation."""
+    from . import runtime
+    runtime.init(arch, "f64", threads)
+    from .analysis.monitor import LogMonitor
+    from .build import build_flow
+    from .build_logs import build_logs
+    from .config import Scene, make_geometry
+    from .simulation import Simulation, TimeInterval
+    start = time.perf_counter()
+    scene = Scene.from_dict(member.raw)
+    geometry = make_geometry(scene)
+    flow = build_flow(scene, geometry)
+    logs, coupling, tracker = build_logs(scene, geometry, flow)
+    sim = Simulation(flow, logs=logs, coupling=coupling, name=scene.name, scene=scene, geometry=geometry)
+    monitor = LogMonitor(logs, coupling, tracker, [member.length] * logs.n_logs, [scene.logs.diameter] * logs.n_logs)
+    sim.add_callback("logs", monitor, TimeInterval(1.0))
+    sim.run(until=scene.run.duration)
+    return {"length": member.length, "seed": member.seed, "ratio": tracker.ratio(),
+            "caught": tracker.counts().tolist(), "logs": logs.n_logs, "wall_s": time.perf_counter() - start,
+            "lost_elements_max": max(monitor.history.lost_elements)}
+
+
+def run_all(items: list[Member], workers: int = 2, scheduler: str | None = None, arch: str = "cpu") -> list[dict]:
+    """Run every member: a local process pool, or a Dask cluster at ``scheduler`` (tcp://host:port)."""
+    if scheduler:
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise RuntimeError("sweep --scheduler needs dask: pip install 'taichi_driftwood[dask]'") from None
+        with Client(scheduler) as client:
+            futures = client.map(run_member, items, arch=arch, pure=False)
+            return client.gather(futures)
+    threads = 1 if workers > 1 else None
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(run_member, items, [arch] * len(items), [threads] * len(items)))
+
+
+def span_ratio_table(results: list[dict], span: float) -> dict:
+    """Per length: span ratio, mean, min and max accumulation ratio over the seeds."""
+    table = {}
+    for length in sorted({r["length"] for r in results}):
+        ratios = np.array([r["ratio"] for r in results if r["length"] == length])
+        table[length] = {"span_ratio": length / span, "mean": float(ratios.mean()), "min": float(ratios.min()),
+                         "max": float(ratios.max()), "seeds": len(ratios)}
+    return table
+
+
+def span_ratio_figure(path: str | Path, table: dict) -> Path:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    x = np.array([v["span_ratio"] for v in table.values()])
+    mean = np.array([v["mean"] for v in table.values()])
+    lo = np.array([v["min"] for v in table.values()])
+    hi = np.array([v["max"] for v in table.values()])
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ax.fill_between(x, lo, hi, color="0.85", label="range over release seeds")
+    ax.plot(x, mean, "ko-", label="mean")
+    ax.axvline(1.0, color="r", ls=":", lw=1)
+    ax.set_xlabel("span ratio (log length / span)")
+    ax.set_ylabel("accumulation ratio (caught / released)")
+    ax.set_ylim(0, 1)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def write_results(out_dir: Path, results: list[dict], table: dict) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "sweep.json").write_text(json.dumps({"members": results, "table": table}, indent=1))

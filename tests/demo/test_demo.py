@@ -1,0 +1,40 @@
+"""The demo end to end on both shipped scenes (--quick): GIF frames, HDF5 log rows, figures, summary."""
+
+import h5py
+import numpy as np
+import pytest
+from PIL import Image
+
+from taichi_driftwood.demo.driftwood import main
+
+
+@pytest.mark.parametrize("scene", ["bend", "forest"])
+def test_quick_demo_writes_every_output(scene, tmp_path, capsys):
+    assert main([scene, "--quick", "--quiet", "--threads", "2", "--out", str(tmp_path)]) == 0
+    summary = capsys.readouterr().out
+    assert "accumulation ratio" in summary and "dam-up" in summary and "caught at pier 4" in summary
+    # quick: release at 60 s, 20 s of logs, a frame every 1 s from t = 0 -> 81 frames
+    with Image.open(tmp_path / f"{scene}.gif") as gif:
+        assert gif.n_frames == 81
+    for name in ("final.png", "accumulation.png", "profiles.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+    with h5py.File(tmp_path / f"{scene}.h5", "r") as f:
+        logs = f["logs"]
+        assert logs["time"].shape[0] == 81  # a row every second
+        assert logs["centroid"].shape == (81, 30, 2)
+        assert int(f["run_status"][0]) == 1  # finished
+        assert (logs["lost_elements"][:] == 0).all()  # no element left the channel
+        x = logs["centroid"][-1, :, 0]
+        assert np.all(x > logs["centroid"][60, :, 0] + 20.0)  # 20 s after release the logs have drifted
+        balance = f["diagnostics/volume_balance_error"][:]
+        volume = f["diagnostics/volume"][:]
+        assert np.abs(balance).max() < 1e-9 * volume.max()  # volume conserved to round-off (f64)
+    assert (tmp_path / f"{scene}.xdmf").exists()
+
+
+def test_unknown_scene_and_existing_output_are_refused(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        main(["meander"])
+    (tmp_path / "bend.h5").write_bytes(b"")
+    assert main(["bend", "--quick", "--out", str(tmp_path)]) == 2
+    assert "exists" in capsys.readouterr().err
