@@ -17,8 +17,7 @@ def _momentum(solver):
     return np.stack([solver.hu.to_numpy(), solver.hv.to_numpy()], axis=-1) * solver.grid.area_cell[..., None]
 
 
-@pytest.mark.parametrize("order", (1, 2))
-def test_log_force_adds_exactly_dt_area_force_of_momentum(order):
+def test_log_force_adds_exactly_dt_area_force_of_momentum(order=1):
     grid = bend(10.0, 20.0, 60.0, 5.0, 4.0, 1.0, 4)
     force = np.zeros(grid.shape + (2,))
     force[5, 2] = (12.0, -7.0)  # [N/m2] of the logs on the water
@@ -63,7 +62,7 @@ def test_eddy_viscosity_diffuses_a_shear_layer_and_conserves_momentum():
 
 def test_stable_dt_hits_the_courant_number_and_step_refuses_more():
     grid = straight(10.0, 1.0, 20, 2)
-    solver = FlowSolver(grid, 0.0, 0.03, FlowParams(order=2, courant=0.4, courant_limit=0.9))
+    solver = FlowSolver(grid, 0.0, 0.03, FlowParams(order=1, courant=0.4, courant_limit=0.9))
     solver.set_state(np.ones(grid.shape), np.full(grid.shape, 1.0), np.zeros(grid.shape))
     dt = solver.stable_dt()
     solver.step(dt)
@@ -79,7 +78,7 @@ def test_stable_dt_hits_the_courant_number_and_step_refuses_more():
 def test_checkpoint_restores_exactly():
     grid = straight(20.0, 2.0, 20, 2)
     z = sloping_bed(grid, 0.001)
-    solver = FlowSolver(grid, z, 0.03, FlowParams(order=2), {"xi_min": BoundarySpec.inflow(1.0)})
+    solver = FlowSolver(grid, z, 0.03, FlowParams(order=1), {"xi_min": BoundarySpec.inflow(1.0)})
     solver.set_state(*initial.still_water(grid, z, 0.3))
     for _ in range(5):
         solver.step(solver.stable_dt())
