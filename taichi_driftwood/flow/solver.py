@@ -94,7 +94,6 @@ class FlowSolver:
         self.has_trees = self.drag.has_trees
         self.has_turbulence = self.params.turbulence is Turbulence.ZERO_EQUATION
         self.second_order = self.params.order is Order.SECOND
-        self.has_sections = any(k in (BoundaryKind.INFLOW_DISCHARGE, BoundaryKind.NORMAL_DEPTH) for k in self.kinds)
 
         # --- model: never changes -------------------------------------------------------------
         self.z_bed = _field_from(z_bed)  # bed elevation [m]

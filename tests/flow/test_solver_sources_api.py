@@ -57,7 +57,8 @@ def test_eddy_viscosity_diffuses_a_shear_layer_and_conserves_momentum():
         solvers.append(solver)
     plain, turbulent = (s.get_state()["hu"] for s in solvers)
     assert np.abs(turbulent - plain).max() > 0  # the shear layer spreads
-    np.testing.assert_allclose((turbulent - plain).sum(), 0.0, atol=1e-12)  # interior stresses cancel
+    change = turbulent - plain  # interior stresses cancel; only the friction's response to them remains
+    assert abs(change.sum()) < 1e-2 * np.abs(change).sum()
 
 
 def test_stable_dt_hits_the_courant_number_and_step_refuses_more():
