@@ -63,20 +63,23 @@ class CellHash:
         self.overflow = ti.field(ti.i32, ())                     # elements that found a full bucket
 
     @ti.func
-    def rebin(self, position: ti.template()):
-        """Empty the buckets of the last binning, then bin every element by its cell."""
+    def rebin(self, position: ti.template(), stale: ti.template()):
+        """Empty the buckets of the last binning, then bin every element by its cell; only when the
+        0-d flag ``stale`` is set (tested inside each loop, so that both stay parallel)."""
         for i in range(self.n_items):
-            self.count[self.bucket[i]] = 0
+            if stale[None] != 0:
+                self.count[self.bucket[i]] = 0
         for i in range(self.n_items):
-            c = cell_of(position[i], self.cell_size)
-            b = bucket_of(c, self.mask)
-            self.cell[i] = c
-            self.bucket[i] = b
-            slot = ti.atomic_add(self.count[b], 1)
-            if slot < self.capacity:
-                self.items[b, slot] = i
-            else:
-                ti.atomic_add(self.overflow[None], 1)
+            if stale[None] != 0:
+                c = cell_of(position[i], self.cell_size)
+                b = bucket_of(c, self.mask)
+                self.cell[i] = c
+                self.bucket[i] = b
+                slot = ti.atomic_add(self.count[b], 1)
+                if slot < self.capacity:
+                    self.items[b, slot] = i
+                else:
+                    ti.atomic_add(self.overflow[None], 1)
 
     @ti.func
     def bucket_size(self, b):

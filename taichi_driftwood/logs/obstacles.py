@@ -252,6 +252,19 @@ class ObstacleField:
         return bucket_of(cell_of(x, self.cell_size), self.mask)
 
     @ti.func
+    def any_in_box(self, low, high):
+        """Whether any cell touching the box [low, high] has a non-empty bin: if none, no element
+        inside the box can find an obstacle."""
+        lo, hi = cell_of(low, self.cell_size), cell_of(high, self.cell_size)
+        found = False
+        for cx in range(lo[0], hi[0] + 1):
+            for cy in range(lo[1], hi[1] + 1):
+                b = bucket_of(ti.Vector([cx, cy]), self.mask)
+                if self.bin_start[b + 1] > self.bin_start[b]:
+                    found = True
+        return found
+
+    @ti.func
     def contact(self, o, x, r):
         """(overlap, normal towards the obstacle) of element (x, r) with obstacle o."""
         overlap = -1.0

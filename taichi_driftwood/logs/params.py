@@ -14,6 +14,7 @@ if TYPE_CHECKING:
     from .shapes import LogShape
 
 LOOP_STRATEGIES = ("auto", "serial", "parallel")
+SKIN_FRACTION = 0.25   # default Verlet skin / smallest element diameter (benchmarks/bench_dem.py --skins)
 
 # Effective masses of the stiffest two-body contact modes, as multiples of the smallest element mass
 # m: two free spheres pressed together (m/2) and two free spheres sheared with their own spin free
@@ -40,10 +41,15 @@ class DemParams:
     mu_bed: float = 0.6                # Coulomb friction on the bed of a grounded element (our choice)
     bed_slip_speed: float = 0.01       # speed [m/s] below which bed friction is regularised
     contact_capacity: int = 16         # contacts (elements + obstacles) one element can hold
+    skin: float | None = None          # Verlet skin [m]: neighbours are listed within r_i + r_j + skin and
+                                       # relisted once an element has moved skin/2; None: SKIN_FRACTION x
+                                       # the smallest element diameter; 0: relisted every step
+    neighbour_capacity: int | None = None  # listed neighbours per element; None: from the shapes and skin
     bucket_capacity: int | None = None  # elements one hash bucket can hold; None: from the shapes
     loop: str = "auto"                 # "serial": one kernel runs all substeps; "parallel": one launch
                                        # per substep; "auto": serial on cpu below serial_max_elements
-    serial_max_elements: int = 4000    # crossover measured by benchmarks/bench_dem.py (2-core cpu)
+    serial_max_elements: int = 20000   # crossover measured by benchmarks/bench_dem.py (2-core cpu,
+                                       # docs/performance.md)
 
     def __post_init__(self):
         positive = ("dt", "k_n", "k_s", "C_M", "rho_w", "g", "bed_slip_speed")
@@ -55,6 +61,10 @@ class DemParams:
                 raise ValueError(f"DemParams.{name} = {getattr(self, name)} must be >= 0")
         if self.contact_capacity < 1:
             raise ValueError(f"DemParams.contact_capacity = {self.contact_capacity} must be >= 1")
+        if self.skin is not None and not self.skin >= 0:
+            raise ValueError(f"DemParams.skin = {self.skin} must be >= 0")
+        if self.neighbour_capacity is not None and self.neighbour_capacity < 1:
+            raise ValueError(f"DemParams.neighbour_capacity = {self.neighbour_capacity} must be >= 1")
         if self.bucket_capacity is not None and self.bucket_capacity < 1:
             raise ValueError(f"DemParams.bucket_capacity = {self.bucket_capacity} must be >= 1")
         if self.loop not in LOOP_STRATEGIES:

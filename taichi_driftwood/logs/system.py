@@ -4,7 +4,8 @@ What never changes (reference shapes, masses, obstacles and their bins) is set u
 evolves is the log state (centroid, angle, velocity, angular velocity), the element state rebuilt
 from it, and the contact springs. One DEM step is, in the order of the equations:
 
-    rebin elements                 hashed cell list (neighbours.py)
+    relist neighbours              Verlet lists from the hashed cells (neighbours.py), only once an
+                                   element has moved half the skin since the last listing
     contact_forces                 Eq. 4 with other logs and obstacles, gathered per element
     drag, bed friction             Eq. 1 and grounding, added to the element force
     rigid_correction               Eqs. 5-8, then Eq. 9 for the log as a whole (exact shape)
@@ -22,13 +23,14 @@ from .contacts import contact_force_on_element, element_drag, pair_relative_velo
 from .grounding import bed_friction, bed_normal_force, draft_fraction, frontal_wet_fraction, wet_frontal_fraction
 from .neighbours import NEIGHBOUR_CELLS, CellHash, bucket_of
 from .obstacles import ObstacleField, Obstacles
-from .params import DemFeatures, DemParams, stable_dt
+from .params import SKIN_FRACTION, DemFeatures, DemParams, stable_dt
 from .rigid import axis_of, rigid_velocity, rotational_velocity_term, wrap_angle
 from .shapes import LogShape, reference_log
 
 HISTORY_SLOTS = 2          # contact histories are double-buffered: read one parity, write the other
 DEEP_WATER = math.inf      # flow depth [m] before the coupling sets one: every element floats
 BUCKET_BASE = 8            # auto bucket capacity: BUCKET_BASE (1 + (cell / smallest diameter)^2)
+NEIGHBOUR_BASE = 8         # auto neighbour capacity: NEIGHBOUR_BASE (listing distance / smallest diameter)^2
 
 
 @ti.data_oriented
@@ -57,16 +59,20 @@ class LogSystem:
         counts = np.array([len(ref.offsets) for ref in logs])
         self.n_elements = int(counts.sum())
         radii = np.concatenate([ref.radii for ref in logs])
-        self.cell_size = 2.0 * float(radii.max())   # the largest contact diameter
-        capacity = params.bucket_capacity or BUCKET_BASE * (1 + math.ceil(self.cell_size / (2.0 * radii.min())) ** 2)
+        smallest = 2.0 * float(radii.min())
+        self.contact_diameter = 2.0 * float(radii.max())   # the largest contact distance [m]
+        self.skin = SKIN_FRACTION * smallest if params.skin is None else float(params.skin)   # [m]
+        self.cell_size = self.contact_diameter + self.skin  # the largest listing distance [m]
+        capacity = params.bucket_capacity or BUCKET_BASE * (1 + math.ceil(self.cell_size / smallest) ** 2)
+        self.neighbour_capacity = params.neighbour_capacity or NEIGHBOUR_BASE * math.ceil((self.cell_size / smallest) ** 2)
         self.serial = params.loop == "serial" or (
             params.loop == "auto" and (runtime.active() or {}).get("arch", "cpu") == "cpu"
             and self.n_elements <= params.serial_max_elements)
 
+        self.obstacles = ObstacleField(self.obstacles_spec, self.contact_diameter)
         self._allocate_logs()
         self._allocate_elements()
         self.hash = CellHash(self.n_elements, self.cell_size, capacity)
-        self.obstacles = ObstacleField(self.obstacles_spec, self.cell_size)
         self._log_mass_host = np.array([ref.mass for ref in logs])
         self._log_inertia_host = np.array([ref.inertia for ref in logs])
         self._load_constants(self._element_table(shapes, logs),
@@ -89,7 +95,8 @@ class LogSystem:
         self.log_inertia = ti.field(float, n)            # about the centroid, with the I_p [kg m2]
 
     def _allocate_elements(self):
-        n, cap = self.n_elements, self.params.contact_capacity
+        n, cap, listed = self.n_elements, self.params.contact_capacity, self.neighbour_capacity
+        held = cap if self.obstacles.count > 0 else 1      # obstacle contact slots
         self.position = ti.Vector.field(2, float, n)       # element centre [m]
         self.velocity = ti.Vector.field(2, float, n)       # element velocity, Eq. 8 [m/s]
         self.spin = ti.field(float, n)                     # element spin = the log's omega [rad/s]
@@ -108,11 +115,25 @@ class LogSystem:
         self.density = ti.field(float, n)                  # wood density sigma [kg/m3]
         self.draft = ti.field(float, n)                    # draft when afloat [m]
         self.afloat_wet_fraction = ti.field(float, n)      # wetted frontal fraction when afloat
-        self.partner = ti.field(ti.i32, (HISTORY_SLOTS, n, cap))   # element j, or n + obstacle id
-        self.spring = ti.Vector.field(2, float, (HISTORY_SLOTS, n, cap))  # (e_n, e_s) [N]
-        self.n_contacts = ti.field(ti.i32, (HISTORY_SLOTS, n))
-        self.parity = ti.field(ti.i32, ())                 # which history slot is current
-        self.contact_overflow = ti.field(ti.i32, ())       # contacts dropped for lack of capacity
+        # Verlet lists: elements of other logs within r_i + r_j + skin when listed, ascending, each
+        # with the springs (e_n, e_s) [N] of its contact (zero while apart)
+        self.neighbour = ti.field(ti.i32, (n, listed))
+        self.n_neighbours = ti.field(ti.i32, n)
+        self.neighbour_spring = ti.Vector.field(2, float, (n, listed))
+        self.listed_at = ti.Vector.field(2, float, n)      # element centre when listed [m]
+        self.near_obstacles = ti.field(ti.i8, n)           # 1: a cell within skin/2 has obstacle bins
+        self.kept_partner = ti.field(ti.i32, (n, cap))     # springs kept while a list is rebuilt
+        self.kept_spring = ti.Vector.field(2, float, (n, cap))
+        self.n_element_contacts = ti.field(ti.i32, n)      # element-element contacts of the last step
+        # obstacle contacts, double-buffered (read one parity, write the other), ascending obstacle id
+        self.obstacle_partner = ti.field(ti.i32, (HISTORY_SLOTS, n, held))
+        self.obstacle_spring = ti.Vector.field(2, float, (HISTORY_SLOTS, n, held))  # (e_n, e_s) [N]
+        self.n_obstacle_contacts = ti.field(ti.i32, (HISTORY_SLOTS, n))
+        self.parity = ti.field(ti.i32, ())                 # which obstacle history slot is current
+        self.relist_now = ti.field(ti.i32, ())             # 1: the lists are rebuilt in this step
+        self.relist_next = ti.field(ti.i32, ())            # 1: an element moved skin/2 since listed
+        self.contact_overflow = ti.field(ti.i32, ())       # contacts beyond contact_capacity
+        self.neighbour_overflow = ti.field(ti.i32, ())     # neighbours dropped for lack of capacity
 
     def _element_table(self, shapes, logs) -> np.ndarray:
         """Per-element constants, one column each in the order read by :meth:`_load_constants`."""
@@ -148,99 +169,143 @@ class LogSystem:
 
     # ---------------------------------------------------------------- the step
     @ti.func
-    def add_contact(self, i, slot, n, partner):
-        """Record ``partner`` as contact number n of element i, or count the overflow."""
-        if n < self.params.contact_capacity:
-            self.partner[slot, i, n] = partner
-            n += 1
-        else:
-            ti.atomic_add(self.contact_overflow[None], 1)
-        return n
-
-    @ti.func
-    def find_contacts(self, i, slot):
-        """All partners overlapping element i, sorted by partner index (deterministic sums):
-        elements of other logs from the 3 x 3 neighbouring cells, then obstacles from the bins."""
-        x, r = self.position[i], self.radius[i]
+    def list_neighbours(self, i):
+        """Verlet list of element i: the elements of other logs within r_i + r_j + skin, from the
+        3 x 3 hashed cells, in ascending order (deterministic sums). The springs of the contacts on
+        the old list are kept aside and carried to the new one (a merge of two ascending lists)."""
+        kept = 0
+        for s in range(self.n_neighbours[i]):
+            spring = self.neighbour_spring[i, s]
+            if spring[0] != 0.0 or spring[1] != 0.0:
+                if kept < self.params.contact_capacity:
+                    self.kept_partner[i, kept] = self.neighbour[i, s]
+                    self.kept_spring[i, kept] = spring
+                    kept += 1
+                else:
+                    ti.atomic_add(self.contact_overflow[None], 1)
+        x, r, log, home = self.position[i], self.radius[i], self.log_of[i], self.hash.cell[i]
         n = 0
         if ti.static(self.features.log_contacts):
-            for neighbour in range(NEIGHBOUR_CELLS):
-                c = self.hash.cell[i] + ti.Vector([neighbour % 3 - 1, neighbour // 3 - 1])
+            for neighbour in ti.static(range(NEIGHBOUR_CELLS)):
+                c = home + ti.Vector([neighbour % 3 - 1, neighbour // 3 - 1])
                 b = bucket_of(c, self.hash.mask)
                 for k in range(self.hash.bucket_size(b)):
                     j = self.hash.items[b, k]
-                    if self.log_of[j] != self.log_of[i] and (self.hash.cell[j] == c).all():
+                    if self.log_of[j] != log:
                         gap = self.position[j] - x
-                        reach = r + self.radius[j]
-                        if gap.dot(gap) < reach * reach:
-                            n = self.add_contact(i, slot, n, j)
-        if ti.static(self.obstacles.count > 0):
-            b = self.obstacles.bin_of(x)
-            for k in range(self.obstacles.bin_start[b], self.obstacles.bin_start[b + 1]):
-                o = self.obstacles.bin_item[k]
-                overlap, _ = self.obstacles.contact(o, x, r)
-                if overlap > 0.0:
-                    n = self.add_contact(i, slot, n, self.n_elements + o)
+                        reach = r + self.radius[j] + self.skin
+                        # the cell test drops a duplicate from two of the 3 x 3 cells sharing a bucket
+                        if gap.dot(gap) < reach * reach and (self.hash.cell[j] == c).all():
+                            if n < self.neighbour_capacity:
+                                self.neighbour[i, n] = j
+                                n += 1
+                            else:
+                                ti.atomic_add(self.neighbour_overflow[None], 1)
         for a in range(1, n):
-            key = self.partner[slot, i, a]
+            key = self.neighbour[i, a]
             b = a - 1
             while b >= 0:
-                if self.partner[slot, i, b] <= key:
+                if self.neighbour[i, b] <= key:
                     break
-                self.partner[slot, i, b + 1] = self.partner[slot, i, b]
+                self.neighbour[i, b + 1] = self.neighbour[i, b]
                 b -= 1
-            self.partner[slot, i, b + 1] = key
-        self.n_contacts[slot, i] = n
-
-    @ti.func
-    def carry_springs(self, i, old, new):
-        """Contact history (Eq. 4): a contact that lasts keeps its springs; a new one starts
-        unloaded; one that opened is forgotten. Both lists are sorted by partner: a merge."""
+            self.neighbour[i, b + 1] = key
         t = 0
-        for s in range(self.n_contacts[new, i]):
-            j = self.partner[new, i, s]
-            while t < self.n_contacts[old, i] and self.partner[old, i, t] < j:
+        for s in range(n):
+            j = self.neighbour[i, s]
+            while t < kept and self.kept_partner[i, t] < j:
                 t += 1
             carried = ti.Vector([0.0, 0.0])
-            if t < self.n_contacts[old, i]:
-                if self.partner[old, i, t] == j:
-                    carried = self.spring[old, i, t]
-            self.spring[new, i, s] = carried
+            if t < kept:
+                if self.kept_partner[i, t] == j:
+                    carried = self.kept_spring[i, t]
+            self.neighbour_spring[i, s] = carried
+        self.n_neighbours[i] = n
+        self.listed_at[i] = x
+        if ti.static(self.obstacles.count > 0):
+            self.near_obstacles[i] = ti.i8(self.obstacles.any_in_box(x - 0.5 * self.skin, x + 0.5 * self.skin))
+
+    @ti.func
+    def find_obstacle_contacts(self, i, old, new):
+        """Obstacles overlapping element i, from its cell's static bin (ascending id), with the
+        springs carried from the last step: a contact that lasts keeps its springs, a new one
+        starts unloaded, one that opened is forgotten (both lists ascending: a merge)."""
+        x, r = self.position[i], self.radius[i]
+        n = 0
+        t = 0
+        b = self.obstacles.bin_of(x)
+        for k in range(self.obstacles.bin_start[b], self.obstacles.bin_start[b + 1]):
+            o = self.obstacles.bin_item[k]
+            overlap, _ = self.obstacles.contact(o, x, r)
+            if overlap > 0.0:
+                if n < self.params.contact_capacity:
+                    while t < self.n_obstacle_contacts[old, i] and self.obstacle_partner[old, i, t] < o:
+                        t += 1
+                    carried = ti.Vector([0.0, 0.0])
+                    if t < self.n_obstacle_contacts[old, i]:
+                        if self.obstacle_partner[old, i, t] == o:
+                            carried = self.obstacle_spring[old, i, t]
+                    self.obstacle_partner[new, i, n] = o
+                    self.obstacle_spring[new, i, n] = carried
+                    n += 1
+                else:
+                    ti.atomic_add(self.contact_overflow[None], 1)
+        self.n_obstacle_contacts[new, i] = n
+
+    @ti.func
+    def contact_force(self, spring, u, w, arm, u_j, w_j, arm_j, normal):
+        """Eq. 4 for one contact: (force on i as a vector, f_s, springs after the step)."""
+        stiffness = ti.Vector([self.params.k_n, self.params.k_s])
+        damping = ti.Vector([self.params.eta_n, self.params.eta_s])
+        du = pair_relative_velocity(u, w, arm, u_j, w_j, arm_j, normal)
+        f, new_spring = spring_dashpot(spring, du, stiffness, damping, self.params.mu, self.params.dt,
+                                       self.params.no_tension)
+        return contact_force_on_element(f, normal), f[1], new_spring
 
     @ti.func
     def contact_forces(self, i, slot):
-        """Eq. 4 and Eq. 3: sum over element i's contacts of the spring-dashpot force and of its
-        torque about i's centre; springs updated in place. Returns (force, torque, largest overlap)."""
+        """Eq. 4 and Eq. 3: sum over element i's contacts (listed neighbours that overlap, in
+        ascending order, then obstacles) of the spring-dashpot force and of its torque about i's
+        centre; springs updated in place. Returns (force, torque, largest overlap)."""
         x, r, u, w = self.position[i], self.radius[i], self.velocity[i], self.spin[i]
-        stiffness = ti.Vector([self.params.k_n, self.params.k_s])
-        damping = ti.Vector([self.params.eta_n, self.params.eta_s])
         total = ti.Vector([0.0, 0.0])
         torque = 0.0
         deepest = 0.0
-        for s in range(self.n_contacts[slot, i]):
-            j = self.partner[slot, i, s]
-            overlap = 0.0
-            normal = ti.Vector([1.0, 0.0])
-            u_j = ti.Vector([0.0, 0.0])
-            w_j = 0.0
-            arm_j = 0.0
-            if j < self.n_elements:
-                gap = self.position[j] - x
+        touching = 0
+        for s in range(self.n_neighbours[i]):
+            j = self.neighbour[i, s]
+            gap = self.position[j] - x
+            reach = r + self.radius[j]
+            if gap.dot(gap) < reach * reach:
                 distance = gap.norm()
+                normal = ti.Vector([1.0, 0.0])
                 if distance > 0.0:
                     normal = gap / distance
-                overlap = r + self.radius[j] - distance
-                u_j, w_j, arm_j = self.velocity[j], self.spin[j], self.radius[j] - 0.5 * overlap
+                overlap = reach - distance
+                arm = r - 0.5 * overlap
+                force, f_s, spring = self.contact_force(self.neighbour_spring[i, s], u, w, arm, self.velocity[j],
+                                                        self.spin[j], self.radius[j] - 0.5 * overlap, normal)
+                self.neighbour_spring[i, s] = spring
+                total += force
+                torque -= arm * f_s
+                deepest = ti.max(deepest, overlap)
+                touching += 1
             else:
-                overlap, normal = self.obstacles.contact(j - self.n_elements, x, r)
-            arm = r - 0.5 * overlap
-            du = pair_relative_velocity(u, w, arm, u_j, w_j, arm_j, normal)
-            f, spring = spring_dashpot(self.spring[slot, i, s], du, stiffness, damping,
-                                       self.params.mu, self.params.dt, self.params.no_tension)
-            self.spring[slot, i, s] = spring
-            total += contact_force_on_element(f, normal)
-            torque -= arm * f[1]
-            deepest = ti.max(deepest, overlap)
+                self.neighbour_spring[i, s] = ti.Vector([0.0, 0.0])
+        if ti.static(self.obstacles.count > 0):
+            for s in range(self.n_obstacle_contacts[slot, i]):
+                overlap, normal = self.obstacles.contact(self.obstacle_partner[slot, i, s], x, r)
+                arm = r - 0.5 * overlap
+                force, f_s, spring = self.contact_force(self.obstacle_spring[slot, i, s], u, w, arm,
+                                                        ti.Vector([0.0, 0.0]), 0.0, 0.0, normal)
+                self.obstacle_spring[slot, i, s] = spring
+                total += force
+                torque -= arm * f_s
+                deepest = ti.max(deepest, overlap)
+            touching += self.n_obstacle_contacts[slot, i]
+        self.n_element_contacts[i] = touching - self.n_obstacle_contacts[slot, i]
+        if touching > self.params.contact_capacity:
+            ti.atomic_add(self.contact_overflow[None], touching - self.params.contact_capacity)
         return total, torque, deepest
 
     @ti.func
@@ -264,13 +329,18 @@ class LogSystem:
 
     @ti.func
     def element_forces(self):
-        """Per element (gathered, no float atomics): contacts found and sorted, springs carried,
-        Eq. 4 contact forces and Eq. 3 torques, Eq. 1 drag and bed friction."""
+        """Per element (gathered, no float atomics): neighbours relisted when due, obstacle contacts
+        found with their springs, Eq. 4 contact forces and Eq. 3 torques, Eq. 1 drag and bed friction."""
         old = self.parity[None]
         new = 1 - old
         for i in range(self.n_elements):
-            self.find_contacts(i, new)
-            self.carry_springs(i, old, new)
+            if self.relist_now[None] != 0:
+                self.list_neighbours(i)
+            if ti.static(self.obstacles.count > 0):
+                if self.near_obstacles[i] != 0:
+                    self.find_obstacle_contacts(i, old, new)
+                else:
+                    self.n_obstacle_contacts[new, i] = 0
             contact, torque, deepest = self.contact_forces(i, new)
             self.force[i] = contact + self.fluid_and_bed_forces(i)
             self.torque[i] = torque
@@ -278,13 +348,18 @@ class LogSystem:
 
     @ti.func
     def place_elements(self, l, R):
-        """Elements of log l rebuilt from its reference shape (exact shape), velocities by Eq. 8."""
+        """Elements of log l rebuilt from its reference shape (exact shape), velocities by Eq. 8.
+        Returns the largest squared distance of its elements from where they were listed [m2]."""
         axis = axis_of(self.angle[l])
+        moved = 0.0
         for k in range(self.first[l], self.first[l] + self.count[l]):
             q = self.offset[k] * axis
             self.position[k] = self.centroid[l] + q
             self.velocity[k] = rigid_velocity(self.log_velocity[l], q, R)
             self.spin[k] = self.omega[l]
+            shift = self.position[k] - self.listed_at[k]
+            moved = ti.max(moved, shift.dot(shift))
+        return moved
 
     @ti.func
     def rigid_correction(self):
@@ -308,15 +383,19 @@ class LogSystem:
             self.omega[l] = -R
             self.centroid[l] += T * dt
             self.angle[l] = wrap_angle(self.angle[l] - R * dt)
-            self.place_elements(l, R)
+            moved = self.place_elements(l, R)
+            if moved > (0.5 * self.skin) ** 2:   # Verlet: a pair may now touch that was not listed
+                self.relist_next[None] = 1
 
     @ti.func
     def step(self):
         """One DEM step."""
-        self.hash.rebin(self.position)
+        self.hash.rebin(self.position, self.relist_now)
         self.element_forces()
         self.rigid_correction()
         self.parity[None] = 1 - self.parity[None]
+        self.relist_now[None] = self.relist_next[None]
+        self.relist_next[None] = 0
 
     @ti.kernel
     def _advance_serial(self, n_substeps: ti.i32):
@@ -331,7 +410,9 @@ class LogSystem:
         self.step()
 
     def advance(self, n_substeps: int = 1):
-        """Run ``n_substeps`` DEM steps of ``params.dt``; raises if a capacity overflowed."""
+        """Run ``n_substeps`` DEM steps of ``params.dt``; raises if a capacity overflowed. The
+        neighbour lists are rebuilt at the first step and whenever an element moved skin/2."""
+        self.relist_now[None] = 1
         if self.serial:
             self._advance_serial(n_substeps)
         else:
@@ -351,8 +432,11 @@ class LogSystem:
             self.log_velocity[l] = ti.Vector([state[l, 3], state[l, 4]])
             self.omega[l] = state[l, 5]
             self.place_elements(l, -self.omega[l])
-        for slot, i in self.n_contacts:
-            self.n_contacts[slot, i] = 0
+        for slot, i in self.n_obstacle_contacts:
+            self.n_obstacle_contacts[slot, i] = 0
+        for i in range(self.n_elements):
+            self.n_neighbours[i] = 0
+            self.n_element_contacts[i] = 0
 
     @ti.kernel
     def _read_log_state(self, state: ti.types.ndarray()):
@@ -370,29 +454,31 @@ class LogSystem:
 
     @ti.kernel
     def _read_diagnostics(self, out: ti.types.ndarray()):
-        """out = (contacts dropped, elements not binned, peak overlap [m], element-element contact
-        entries, element-obstacle contact entries)."""
+        """out = (contacts beyond capacity, elements not binned, peak overlap [m], element-element
+        contact entries, element-obstacle contact entries, neighbours not listed)."""
         out[0] = self.contact_overflow[None]
         out[1] = self.hash.overflow[None]
+        out[5] = self.neighbour_overflow[None]
         slot = self.parity[None]
         for i in range(self.n_elements):
             ti.atomic_max(out[2], self.overlap_peak[i])
-            for s in range(self.n_contacts[slot, i]):
-                if self.partner[slot, i, s] < self.n_elements:
-                    out[3] += 1.0
-                else:
-                    out[4] += 1.0
+            out[3] += self.n_element_contacts[i]
+            out[4] += self.n_obstacle_contacts[slot, i]
 
     def _diagnostics(self) -> np.ndarray:
-        out = np.zeros(5)
+        out = np.zeros(6)
         self._read_diagnostics(out)
         return out
 
     def _check_capacity(self):
-        dropped_contacts, dropped_bins = self._diagnostics()[:2].astype(int)
+        diagnostics = self._diagnostics().astype(int)
+        dropped_contacts, dropped_bins, dropped_neighbours = diagnostics[0], diagnostics[1], diagnostics[5]
         if dropped_contacts:
-            raise RuntimeError(f"contact capacity exceeded: {dropped_contacts} contacts dropped; raise "
+            raise RuntimeError(f"contact capacity exceeded: {dropped_contacts} contacts beyond it; raise "
                                f"DemParams.contact_capacity (now {self.params.contact_capacity})")
+        if dropped_neighbours:
+            raise RuntimeError(f"neighbour capacity exceeded: {dropped_neighbours} neighbours not listed; raise "
+                               f"DemParams.neighbour_capacity (now {self.neighbour_capacity})")
         if dropped_bins:
             raise RuntimeError(f"hash bucket capacity exceeded: {dropped_bins} elements not binned; raise "
                                f"DemParams.bucket_capacity (now {self.hash.capacity})")

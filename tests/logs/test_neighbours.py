@@ -86,3 +86,28 @@ def test_obstacle_bins_hold_every_obstacle_near_an_element():
     system = LogSystem(shapes, probes, np.zeros(50), obstacles=Obstacles(circles=trees), features=NO_DRAG)
     system.advance(1)
     assert system.contact_count() >= 50
+
+
+def test_verlet_skin_changes_nothing_but_the_cost():
+    """Listing with a skin (relisted after skin/2 of motion) finds the contacts of a search every
+    step (skin 0): the same jam at 3 m/s gives bitwise the same state, with far fewer relists."""
+    def run(skin):
+        system = random_heap(30, seed=7, params=DemParams(skin=skin, loop="serial"),
+                             obstacles=straight_channel(8.0, n=9, circles=[[4.0, 4.0, 0.5]]))
+        state = system.log_state()
+        system.set_log_state(state["centroid"] + [0.0, 4.0], state["angle"], state["velocity"], state["omega"])
+        system.set_flow([3.0, 0.0])
+        system.advance(300)
+        return system
+    every_step, listed = run(0.0), run(None)
+    assert listed.skin > 0 and listed.contact_count() > 10
+    np.testing.assert_array_equal(every_step.element_positions(), listed.element_positions())
+    np.testing.assert_array_equal(every_step.element_velocities(), listed.element_velocities())
+
+
+def test_neighbour_capacity_overflow_is_reported():
+    shapes = [LogShape(0.2, 0.2)] * 4
+    system = LogSystem(shapes, [[0.0, 0.0], [0.19, 0.0], [-0.19, 0.0], [0.0, 0.19]], [0.0] * 4,
+                       params=DemParams(neighbour_capacity=2), features=NO_DRAG)
+    with pytest.raises(RuntimeError, match="neighbour capacity exceeded"):
+        system.advance(1)
