@@ -44,7 +44,8 @@ def members(raw: dict, lengths, seeds, count: int | None = None, duration: float
 def run_member(member: Member, arch: str = "cpu", threads: int = 1) -> dict:
     """Run one member headless (in a worker process) and return its accumulation."""
     from . import runtime
-    runtime.init(arch, "f64", threads)
+    if runtime.active() is None:  # a pool worker: once per process; in-process callers keep theirs
+        runtime.init(arch, "f64", threads)
     from .analysis.monitor import LogMonitor
     from .build import build_flow
     from .build_logs import build_logs
