@@ -141,7 +141,10 @@ def ritter(n, order, grid_kind="aligned"):
     return dam_break(n, order, grid_kind, wet=False)
 
 
-BUMP_T_END = {"subcritical": 100.0, "transcritical_jump": 300.0}  # [s] until steady (residual checked)
+BUMP_T_END = {"subcritical": 100.0, "transcritical_jump": 300.0}  # [s] until steady (imbalance checked)
+# Start: the subcritical case from the exact steady state (the scheme's own steady state is a small
+# adjustment of it, reached in 100 s; from still water the frictionless channel rings for > 300 s and a
+# 100 s run measures the transient, not the scheme); the jump case from still water at the outlet level.
 
 
 def steady_bump(n: int, order: int, grid_kind: str = "aligned", case: str = "subcritical") -> Outcome:
@@ -156,13 +159,17 @@ def steady_bump(n: int, order: int, grid_kind: str = "aligned", case: str = "sub
     width = grid.length_xiface[0].sum()
     solver = FlowSolver(grid, z, FRICTIONLESS_N, params(order),
                         {"xi_min": BoundarySpec.inflow(q * width), "xi_max": BoundarySpec.fixed_stage(h_out)})
-    solver.set_state(exact.lake_at_rest(z, h_out), 0 * z, 0 * z)
-    run_until(solver, BUMP_T_END[case])
-    h = solver.get_state()["h"]
     h_ex, x_jump = exact.steady_bump(s.ravel(), q, h_out)
     h_ex = h_ex.reshape(grid.shape)
+    if case == "subcritical":
+        solver.set_state(h_ex, q / h_ex * axis[0], q / h_ex * axis[1])
+    else:
+        solver.set_state(exact.lake_at_rest(z, h_out), 0 * z, 0 * z)
+    run_steady(solver, BUMP_T_END[case])
+    outcome_imbalance = steady_imbalance(solver)
+    h = solver.get_state()["h"]
     outcome = Outcome(l1(grid, h - h_ex), *profile(grid, s, h), profile(grid, s, h_ex)[1])
-    outcome.extra["imbalance"] = steady_imbalance(solver)
+    outcome.extra["imbalance"] = outcome_imbalance
     if x_jump is not None:
         outcome.extra["x_jump_exact"] = x_jump
         outcome.extra["x_jump"] = jump_position(*profile(grid, s, h), x_jump, q, h_out)
@@ -179,8 +186,16 @@ def jump_position(s, h, x_jump, q, h_out) -> float:
     return float(s[k] + (mid - h[k]) * (s[k + 1] - s[k]) / (h[k + 1] - h[k]))
 
 
+def run_steady(solver, t_end: float) -> None:
+    """Full stable_dt steps until t >= t_end. (run_until shortens its last step to land on t_end; with
+    friction applied after the transport the discrete steady state depends on dt, and a shortened step
+    shows an imbalance of O(dt) (1e-4 in the Manning case) at a state that is steady to round-off.)"""
+    while solver.time < t_end:
+        solver.step(solver.stable_dt())
+
+
 def steady_imbalance(solver) -> float:
-    """|inflow + outflow| / inflow over the last step: zero at steady state."""
+    """|inflow + outflow| / inflow over the last (full) step: zero at steady state."""
     flux = solver.boundary_volume_flux()
     return abs(flux["xi_min"] + flux["xi_max"]) / flux["xi_min"]
 
@@ -193,7 +208,9 @@ def bump_transcritical_jump(n, order, grid_kind="aligned"):
     return steady_bump(n, order, grid_kind, "transcritical_jump")
 
 
-MANNING = {"length": 400.0, "slope": 1e-3, "n": 0.03, "q": 1.0, "t_end": 1200.0}
+# t_end: the filling is a diffusive wave, D = q / (2 S) = 500 m2/s, relaxing on L^2 / D = 320 s;
+# 3000 s is 9 of those (the 1200 s of the first version left the reach 0.6 % short of steady)
+MANNING = {"length": 400.0, "slope": 1e-3, "n": 0.03, "q": 1.0, "t_end": 3000.0}
 
 
 def manning_uniform(n: int, order: int, grid_kind: str = "aligned") -> Outcome:
@@ -208,9 +225,11 @@ def manning_uniform(n: int, order: int, grid_kind: str = "aligned") -> Outcome:
     solver = FlowSolver(grid, z, m["n"], params(order),
                         {"xi_min": BoundarySpec.inflow(m["q"] * width), "xi_max": BoundarySpec.normal_depth(m["slope"])})
     solver.set_state(np.full(grid.shape, 0.5 * h_n), 0 * z, 0 * z)
-    run_until(solver, m["t_end"])
+    run_steady(solver, m["t_end"])
+    imbalance = steady_imbalance(solver)
     h = solver.get_state()["h"]
-    return Outcome(l1(grid, h - h_n), *profile(grid, s, h), np.full(n, h_n), {"imbalance": steady_imbalance(solver)})
+    return Outcome(l1(grid, h - h_n), *profile(grid, s, h), np.full(n, h_n),
+                   {"imbalance": imbalance, "max |h/h_n - 1|": float(np.max(np.abs(h / h_n - 1.0)))})
 
 
 THACKER = exact.ThackerPlanar()
@@ -274,7 +293,7 @@ def bend_superelevation(nj: int, order: int, grid_kind: str = "aligned") -> Outc
 
 # --- the study: resolutions, table, figures ----------------------------------------------------------
 
-STANDARD = (("aligned", 1), ("aligned", 2), ("perturbed", 2))  # (grid kind, order) runs of a case
+STANDARD = (("aligned", 1), ("aligned", 2), ("perturbed", 2))  # (grid kind, order) runs of a case (rotated: tests)
 
 
 @dataclass(frozen=True)
@@ -293,10 +312,11 @@ CASES = {
     "stoker": Case(stoker, (100, 200, 400), "L1 of h [m] at t = 2.5 s", quick=(50, 100, 200)),
     "ritter": Case(ritter, (100, 200, 400), "L1 of h [m] at t = 2.5 s", quick=(50, 100, 200)),
     "bump_subcritical": Case(bump_subcritical, (25, 50, 100), "L1 of h [m], steady", quick=(25, 50, 100)),
-    "bump_transcritical_jump": Case(bump_transcritical_jump, (50, 100, 200), "L1 of h [m], steady",
+    "bump_transcritical_jump": Case(bump_transcritical_jump, (25, 50, 100), "L1 of h [m], steady",
                                     quick=(25, 50, 100)),
     "manning_uniform": Case(manning_uniform, (25, 50, 100), "L1 of h - h_n [m], steady", quick=(25, 50, 100)),
-    "thacker": Case(thacker, (25, 50, 100), "L1 of h [m] after one period", profile_label="x [m] (row y = 2 m)",
+    "thacker": Case(thacker, (25, 50, 100), "L1 of h [m] after one period",
+                    (("aligned", 1), ("aligned", 2), ("perturbed", 2)), profile_label="x [m] (row y = 2 m)",
                     quick=(20, 40, 80)),
     "bend_superelevation": Case(bend_superelevation, (4, 8, 16), "|rise / (U^2 B / (g r)) - 1| at the apex",
                                 (("aligned", 1), ("aligned", 2)), "r [m] (apex section)", quick=(4, 8, 12)),
@@ -317,6 +337,11 @@ def study(name: str, case: Case, quick: bool):
     """Every configuration x resolution of one case: {(kind, order): [(n, Outcome), ...]}."""
     ns = case.quick if quick else case.resolutions
     return {(kind, order): [(n, case.run(n, order, kind)) for n in ns] for kind, order in case.configs}
+
+
+def _timed_study(name: str, quick: bool):
+    start = time.perf_counter()
+    return study(name, CASES[name], quick), time.perf_counter() - start
 
 
 def table(name: str, case: Case, results) -> str:
@@ -375,18 +400,29 @@ def main(argv=None) -> int:
     parser.add_argument("--cases", default=",".join(CASES), help="comma-separated case names")
     parser.add_argument("--quick", action="store_true", help="coarser resolutions (a smoke run)")
     parser.add_argument("--out", default=str(ROOT / "docs"), help="folder for validation.md and figures/")
+    parser.add_argument("--jobs", type=int, default=1, help="cases run in this many processes (1 Taichi thread each)")
     args = parser.parse_args(argv)
-    runtime.init(arch="cpu", precision="f64")
     out = Path(args.out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
+    names = args.cases.split(",")
+    start = time.perf_counter()
+    if args.jobs > 1:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+        spawn = multiprocessing.get_context("spawn")  # Taichi does not survive a fork
+        with ProcessPoolExecutor(args.jobs, spawn, initializer=runtime.init, initargs=("cpu", "f64", 1)) as pool:
+            studies = dict(zip(names, pool.map(_timed_study, names, [args.quick] * len(names))))
+    else:
+        runtime.init(arch="cpu", precision="f64")
+        studies = {name: _timed_study(name, args.quick) for name in names}
     sections = []
-    for name in args.cases.split(","):
+    for name in names:
+        results, seconds = studies[name]
         case = CASES[name]
-        start = time.perf_counter()
-        results = study(name, case, args.quick)
         sections.append(table(name, case, results) + f"\n![{name}](figures/{name}.png)\n")
         figure(name, case, results, out / "figures" / f"{name}.png")
-        print(sections[-1], f"({time.perf_counter() - start:.0f} s)", flush=True)
+        print(sections[-1], f"({seconds:.0f} s)", flush=True)
+    print(f"total {time.perf_counter() - start:.0f} s wall", flush=True)
     (out / "validation.md").write_text(VALIDATION_HEADER + "\n".join(sections))
     return 0
 

@@ -75,10 +75,7 @@ def cmd_run(args) -> int:
     runtime.init(scene.runtime.arch, scene.runtime.precision, scene.runtime.threads)
     from .build import add_output, build_simulation
     from .simulation import IterationInterval, ProgressBar, SimulationAborted
-    try:
-        sim = build_simulation(scene)
-    except NotImplementedError as err:
-        raise UserError(str(err)) from None
+    sim = build_simulation(scene)
     result = add_output(sim, args.out, overwrite=args.overwrite)
     if not args.quiet:
         sim.add_callback("progress", ProgressBar(), IterationInterval(1))

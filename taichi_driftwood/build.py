@@ -37,15 +37,11 @@ def flow_drag(scene: Scene, geometry: Geometry) -> FlowDrag | None:
     """Piers (F_b) and trees (F_v) on the cells; None when the scene has neither (no drag code compiled)."""
     if not scene.pier and not scene.forest:
         return None
-    # One C_D per term in the solver: the scene's piers (or patches) must agree, checked here.
-    c_db = {p.C_D for p in scene.pier} or {1.0}
-    c_dv = {p.C_D for p in scene.forest} or {1.0}
-    if len(c_db) > 1 or len(c_dv) > 1:
-        raise ValueError("piers (or forest patches) with different C_D are not supported yet")
+    # The solver has one C_D per term; the validator makes the piers (and the patches) agree.
     return FlowDrag(pier_width_cell=pier_width_cell(geometry.grid, scene.pier) if scene.pier else None,
-                    C_Db=c_db.pop(),
+                    C_Db=scene.pier[0].C_D if scene.pier else 1.0,
                     tree_density_cell=tree_density_cell(geometry.grid, scene.forest) if scene.forest else None,
-                    C_Dv=c_dv.pop())
+                    C_Dv=scene.forest[0].C_D if scene.forest else 1.0)
 
 
 def initial_state(scene: Scene, geometry: Geometry):
@@ -69,9 +65,11 @@ def build_flow(scene: Scene, geometry: Geometry) -> FlowSolver:
 
 
 def build_logs(scene: Scene, geometry: Geometry, flow: FlowSolver):
-    """(logs, coupling) for a scene with [logs]: written with the coupling (issue 4)."""
-    raise NotImplementedError("scenes with [logs] cannot be run yet: the log builder is written with the coupling "
-                              "(issue 4); remove [logs] to run the flow alone")
+    """(logs, coupling) for a scene with [logs] (see :mod:`taichi_driftwood.build_logs`; the demo also
+    keeps its accumulation tracker)."""
+    from .build_logs import build_logs as build_log_half
+    logs, coupling, _tracker = build_log_half(scene, geometry, flow)
+    return logs, coupling
 
 
 def build_simulation(scene: Scene, *, geometry: Geometry | None = None, with_logs: bool = True) -> Simulation:

@@ -54,7 +54,16 @@ def _check_initial(scene, geo) -> None:
                 raise SceneError("initial.file", init.file, "array 'h' holds negative depths")
 
 
+def _check_same_drag_coefficient(items, name: str) -> None:
+    """The flow solver has one C_D per drag term (F_b, F_v): all piers (all patches) must share it."""
+    for k, item in enumerate(items[1:], start=2):
+        if item.C_D != items[0].C_D:
+            raise SceneError(f"{name}[{k}].C_D", item.C_D, f"every {name} must have the same C_D as {name}[1] "
+                                                         f"({items[0].C_D:g}); different values are not supported yet")
+
+
 def _check_piers(scene, grid) -> None:
+    _check_same_drag_coefficient(scene.pier, "pier")
     centres = []
     banks = [grid.bank("eta_min"), grid.bank("eta_max")]
     sections = [grid.section("xi_min"), grid.section("xi_max")]
@@ -78,6 +87,7 @@ def _check_piers(scene, grid) -> None:
 
 
 def _check_forest(scene, grid) -> None:
+    _check_same_drag_coefficient(scene.forest, "forest")
     for k, patch in enumerate(scene.forest):
         at = f"forest[{k + 1}]"
         if patch.s_end > grid.length + 1e-9:

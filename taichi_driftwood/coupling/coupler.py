@@ -37,8 +37,8 @@ class FlowLogCoupler:
         self.start_time = start_time  # the logs enter the water (the flow runs alone before) [s]
         self.dem_time = start_time  # the logs' own clock: DEM steps taken x dt_dem after the release [s]
         self.area_cell = ti.field(float, shape=grid.shape)  # [m2]
+        self.locator = ElementLocator(grid, logs.n_elements)  # allocated in the same SNode tree
         self.area_cell.from_numpy(grid.area_cell)
-        self.locator = ElementLocator(grid, logs.n_elements)
         self.locator.seed(logs.element_positions())
         self.substeps_last = 0
         self.lost_elements = 0

@@ -34,16 +34,17 @@ class ElementLocator:
 
     def __init__(self, grid: Grid, n_elements: int):
         self.ni, self.nj = grid.ni, grid.nj
+        # every field is allocated before the first is filled: one SNode tree for all of them
         self.x_node = ti.field(float, shape=(self.ni + 1, self.nj + 1))  # [m]
         self.y_node = ti.field(float, shape=(self.ni + 1, self.nj + 1))  # [m]
-        self.x_node.from_numpy(grid.x_node)
-        self.y_node.from_numpy(grid.y_node)
         self._cell_centres = np.stack([grid.x_cell.ravel(), grid.y_cell.ravel()], axis=-1)
         self.n = max(n_elements, 1)
         self.cell = ti.Vector.field(2, ti.i32, shape=self.n)  # (i, j) holding the element, or OUTSIDE
         self.stencil = ti.Vector.field(2, ti.i32, shape=self.n)  # lower-left cell of the 4-cell stencil
         self.weight = ti.Vector.field(4, float, shape=self.n)  # bilinear weights of stencil cells 00,10,01,11
         self.lost = ti.field(ti.i32, shape=())  # elements found outside the channel in the last call
+        self.x_node.from_numpy(grid.x_node)
+        self.y_node.from_numpy(grid.y_node)
 
     def seed(self, positions: np.ndarray) -> None:
         """Start every walk from the cell whose centre is nearest (host search, once)."""

@@ -2,10 +2,13 @@
 
 Sides: ``xi_min`` (inlet section), ``xi_max`` (outlet section), ``eta_min`` and ``eta_max`` (banks).
 Every boundary face sees the cell inside it and a ghost state built from that cell and the side's
-:class:`BoundarySpec`; the ghost has the inside cell's bed, so the hydrostatic reconstruction is exact
-there. Kinds:
+:class:`BoundarySpec`; the ghost bed is extrapolated from the two inside cells (solver._ghost_bed) and,
+at second order, the ghost is reconstructed to the face before the hydrostatic reconstruction, so
+both sides of a boundary face stand on the same face bed (docs/flow.md, "Fixes"). Kinds:
 
-- WALL: slip wall; ghost = inside state with the normal velocity mirrored; the mass flux is exactly 0.
+- WALL: slip wall; the flux is that of the inside state against its mirror image (mass flux exactly
+  0); the ghost for the second-order reconstruction mirrors the normal velocity and extrapolates the
+  rest linearly (solver._wall_ghost).
 - INFLOW_DISCHARGE: discharge Q(t) [m3/s] into the domain, constant or a hydrograph table (t, Q)
   interpolated linearly (held constant outside the table), spread across the section by conveyance,
   q_j = Q K_j / sum_k(K_k L_k) with K_j = h_j^(5/3) / n_j of the inside cell (uniform over a dry

@@ -95,24 +95,27 @@ class FlowSolver:
         self.has_turbulence = self.params.turbulence is Turbulence.ZERO_EQUATION
         self.second_order = self.params.order is Order.SECOND
 
+        # All fields are allocated before any is filled: Taichi puts fields allocated between two
+        # kernel launches (from_numpy is one) in one SNode tree, and a process may hold only ~500 trees.
+        self._pending = []  # (field, array) filled once every field exists
         # --- model: never changes -------------------------------------------------------------
-        self.z_bed = _field_from(z_bed)  # bed elevation [m]
-        self.manning = _field_from(manning)  # Manning n [s/m^(1/3)]
-        self.area_cell = _field_from(grid.area_cell)  # [m2]
+        self.z_bed = self._new(z_bed)  # bed elevation [m]
+        self.manning = self._new(manning)  # Manning n [s/m^(1/3)]
+        self.area_cell = self._new(grid.area_cell)  # [m2]
         self.metric_cell = ti.Vector.field(4, float, shape)  # (xi_x, xi_y, eta_x, eta_y) [1/m]
-        self.metric_cell.from_numpy(np.stack([grid.xi_x, grid.xi_y, grid.eta_x, grid.eta_y], axis=-1))
-        self.length_xiface = _field_from(grid.length_xiface)  # [m]
+        self._pending.append((self.metric_cell, np.stack([grid.xi_x, grid.xi_y, grid.eta_x, grid.eta_y], axis=-1)))
+        self.length_xiface = self._new(grid.length_xiface)  # [m]
         self.normal_xiface = ti.Vector.field(2, float, (ni + 1, nj))  # unit, towards +i
-        self.normal_xiface.from_numpy(grid.normal_xiface)
-        self.length_etaface = _field_from(grid.length_etaface)
+        self._pending.append((self.normal_xiface, grid.normal_xiface))
+        self.length_etaface = self._new(grid.length_etaface)
         self.normal_etaface = ti.Vector.field(2, float, (ni, nj + 1))  # unit, towards +j
-        self.normal_etaface.from_numpy(grid.normal_etaface)
+        self._pending.append((self.normal_etaface, grid.normal_etaface))
         if self.has_piers:
-            self.pier_width_cell = _field_from(_cell_array(self.drag.pier_width_cell, shape, "pier_width_cell"))  # [m]
+            self.pier_width_cell = self._new(_cell_array(self.drag.pier_width_cell, shape, "pier_width_cell"))  # [m]
         if self.has_trees:
-            self.tree_density_cell = _field_from(_cell_array(self.drag.tree_density_cell, shape, "tree_density_cell"))  # [1/m]
+            self.tree_density_cell = self._new(_cell_array(self.drag.tree_density_cell, shape, "tree_density_cell"))  # [1/m]
         self.side_constant = ti.field(float, len(SIDES))  # STAGE: level [m]; NORMAL_DEPTH: sqrt(slope)
-        self.side_constant.from_numpy(np.array([_side_constant(spec) for spec in self.boundaries]))
+        self._pending.append((self.side_constant, np.array([_side_constant(spec) for spec in self.boundaries])))
 
         # --- state: evolves ----------------------------------------------------------------------
         self.h = ti.field(float, shape)  # depth [m]
@@ -130,12 +133,21 @@ class FlowSolver:
         self.flux_xiface = ti.Vector.field(FLUX_SIZE, float, (ni + 1, nj))  # times face length
         self.flux_etaface = ti.Vector.field(FLUX_SIZE, float, (ni, nj + 1))
         self.side_value = ti.field(float, len(SIDES))  # INFLOW: Q / sum(K L) [1/m]; NORMAL_DEPTH, STAGE: level [m]
-        self.side_value.from_numpy(np.array([spec.stage if spec.kind is BoundaryKind.STAGE else 0.0
-                                             for spec in self.boundaries]))
+        self._pending.append((self.side_value, np.array([spec.stage if spec.kind is BoundaryKind.STAGE else 0.0
+                                                          for spec in self.boundaries])))
         self.ghost_xiface = ti.Vector.field(GHOST_SIZE, float, (2, nj))  # beyond xi_min, xi_max
         self.ghost_etaface = ti.Vector.field(GHOST_SIZE, float, (ni, 2))  # beyond eta_min, eta_max
         self.step_diag = ti.field(float, DIAG_SIZE)
         self.max_rate = ti.field(float, ())
+        for field, array in self._pending:
+            field.from_numpy(array)
+        del self._pending
+
+    def _new(self, array: np.ndarray):
+        """A real field shaped like ``array``, filled with it once every field is allocated."""
+        f = ti.field(float, array.shape)
+        self._pending.append((f, array))
+        return f
 
     # ===================================================================================== public API
 
@@ -475,17 +487,41 @@ class FlowSolver:
         return h, u, v, z_ghost
 
     @ti.func
+    def _wall_ghost(self, side: ti.template(), ic, jc, normal):
+        """Ghost (h, z_s, u, v, z_b) beyond a slip wall, used only by the second-order reconstruction of
+        the wall cell and its time-step rate (the wall flux needs no ghost). The normal velocity is
+        mirrored (odd: zero at the wall); depth, level and tangential velocity are extrapolated
+        linearly from the next cell inside (depth floored at 0), so the wall cell keeps the slope of
+        its water level. A mirror image there makes every wall cell a level extremum, the limiter zeroes
+        its slope, and the level next to a wall lags by a quarter of the level change per cell: the
+        superelevation of a bend came out 17 % high at 4 cells across, converging at first order only.
+        Where the cell or its neighbour is dry the mirror image is kept (a shoreline at rest stays at rest)."""
+        centre = self._primitive(ic, jc)
+        un = centre[2] * normal[0] + centre[3] * normal[1]
+        mirror = ti.Vector([centre[0], centre[1], centre[2] - 2.0 * un * normal[0],
+                            centre[3] - 2.0 * un * normal[1], self.z_bed[ic, jc]])
+        value = mirror
+        if ti.static(self.second_order and self.faces_across[side] > 1):
+            di, dj = ti.static(INWARD_STEP[side])
+            inner = self._primitive(ic + di, jc + dj)
+            if centre[0] > self.params.h_dry and inner[0] > self.params.h_dry:
+                tangent = ti.Vector([-normal[1], normal[0]])
+                ut = 2.0 * (centre[2] * tangent[0] + centre[3] * tangent[1]) - (inner[2] * tangent[0] + inner[3] * tangent[1])
+                h = ti.max(0.0, 2.0 * centre[0] - inner[0])
+                level = 2.0 * centre[1] - inner[1]
+                value = ti.Vector([h, level, -un * normal[0] + ut * tangent[0], -un * normal[1] + ut * tangent[1],
+                                   level - h])
+        return value
+
+    @ti.func
     def _store_ghosts(self, k):
         """Ghost states (h, z_s, u, v, z_b) beyond face k of every side, from the inside cell centres."""
         for side in ti.static(range(len(SIDES))):
             if k < ti.static(self.faces_per_side[side]):
                 length, normal, ic, jc = self._boundary_face(side, k)
                 value = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0])
-                if ti.static(self.kinds[side] == BoundaryKind.WALL):  # the mirror image
-                    centre = self._primitive(ic, jc)
-                    un = centre[2] * normal[0] + centre[3] * normal[1]
-                    value = ti.Vector([centre[0], centre[1], centre[2] - 2.0 * un * normal[0],
-                                       centre[3] - 2.0 * un * normal[1], self.z_bed[ic, jc]])
+                if ti.static(self.kinds[side] == BoundaryKind.WALL):
+                    value = self._wall_ghost(side, ic, jc, normal)
                 else:
                     hg, ug, vg, zg = self._ghost(side, ic, jc, normal)
                     value = ti.Vector([hg, hg + zg, ug, vg, zg])
@@ -507,7 +543,15 @@ class FlowSolver:
     def _boundary_flux(self, side: ti.template(), k, flux_weight):
         """Flux through boundary face k: the inside cell's reconstructed face state against the ghost,
         with the hydrostatic reconstruction and the momentum terms of ``_interior_flux``; adds its volume
-        to the side's ledger entry."""
+        to the side's ledger entry.
+
+        At second order the ghost is reconstructed to the face too, linearly towards the inside centre
+        (the midpoint of ghost and inside values of h, z_s, u, v), so both sides of the face stand on the
+        same face bed when the bed is linear. Without it the ghost's centre bed (lower by the bed drop per
+        cell at an outlet, higher at an inlet) enters the hydrostatic reconstruction and costs an O(dz)
+        depth error in the boundary cell, which at a subcritical outlet backs up the whole reach (a
+        uniform flow 0.8 % below normal depth at S = 1e-3, dx = 16 m). Inflow still takes the ghost
+        centre's physical flux (mass flux exactly q_j); a still ghost stays still (well-balanced)."""
         g = self.params.g
         length, normal, ic, jc = self._boundary_face(side, k)
         di, dj = ti.static(AXIS_OF_SIDE[side])
@@ -521,13 +565,19 @@ class FlowSolver:
         else:
             ghost = self._ghost_value(side, k)
             hg, ug, vg, zg = ghost[0], ghost[2], ghost[3], ghost[4]
-            h_inside, h_ghost = hydrostatic_depths(face[1], z_face, hg + zg, zg)
+            level_g, z_g_face, ug_face, vg_face = hg + zg, zg, ug, vg
+            if ti.static(self.second_order):  # the ghost reconstructed to the face as well (see docstring)
+                centre = self._primitive(ic, jc)
+                level_g = 0.5 * (ghost[1] + centre[1])
+                z_g_face = level_g - 0.5 * (hg + centre[0])
+                ug_face, vg_face = 0.5 * (ug + centre[2]), 0.5 * (vg + centre[3])
+            h_inside, h_ghost = hydrostatic_depths(face[1], z_face, level_g, z_g_face)
             if ti.static(self.kinds[side] == BoundaryKind.INFLOW_DISCHARGE):
                 flux = physical_flux(hg, ug, vg, normal[0], normal[1], g)  # mass flux q_j exactly
             elif ti.static(side == XI_MIN or side == ETA_MIN):
-                flux = hllc_flux(h_ghost, ug, vg, h_inside, u, v, normal[0], normal[1], g)
+                flux = hllc_flux(h_ghost, ug_face, vg_face, h_inside, u, v, normal[0], normal[1], g)
             else:
-                flux = hllc_flux(h_inside, u, v, h_ghost, ug, vg, normal[0], normal[1], g)
+                flux = hllc_flux(h_inside, u, v, h_ghost, ug_face, vg_face, normal[0], normal[1], g)
             ti.atomic_add(self.step_diag[DIAG_SIDE_FLUX + side], flux_weight * sign * length * flux[0])
         inside = ti.Vector([flux[1], flux[2]]) - normal * (0.5 * g * h_inside * h_inside)
         if ti.static(self.second_order):
@@ -637,10 +687,6 @@ def _cell_array(value, shape, name) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def _field_from(array: np.ndarray):
-    f = ti.field(float, array.shape)
-    f.from_numpy(array)
-    return f
 
 
 def _side_constant(spec: BoundarySpec) -> float:

@@ -90,6 +90,8 @@ CASES = [
     ("piers overlap", put(base(), "pier", [PIER, {**PIER, "s": 250.5}]), ["pier[2]: overlaps pier[1]"]),
     ("rectangle pier given a diameter", put(base(), "pier", [{**PIER, "shape": "rectangle"}]),
      ["pier[1].diameter = 1.0: not a key of pier[1].shape = 'rectangle'"]),
+    ("piers with different C_D", put(base(), "pier", [PIER, {**PIER, "s": 300.0, "C_D": 2.0}]),
+     ["pier[2].C_D = 2.0: every pier must have the same C_D as pier[1] (1)"]),
     ("trunks overlap", put(base(), "forest", [{**FOREST, "spacing": 0.2}]),
      ["forest[1].spacing = 0.2: trunks overlap; allowed spacing > diameter = 0.3 m"]),
     ("forest inverted", put(base(), "forest", [{**FOREST, "eta_from": 0.8, "eta_to": 0.2}]),

@@ -1,15 +1,22 @@
 """Steady flow over the Goutal and Maurel (1997) bump: subcritical (q = 4.42 m2/s, h_out = 2 m) and
 transcritical with a hydraulic jump (q = 0.18 m2/s, h_out = 0.33 m); L1 error of depth and the jump
-position. Bounds: 1.5 x the errors of docs/validation.md at the same resolution."""
+position. Bounds: 1.5 x the errors of docs/validation.md at the same resolution.
+
+The first version of the order test failed (order 1 measured 0.7999 against > 0.8) because its runs
+were not steady: from still water the frictionless channel between an inflow and a fixed stage rings
+for longer than the 100 s run (imbalance 4e-4 - 9e-4), and the error measured the transient. The
+subcritical case now starts from the exact steady state and is checked steady (imbalance < 1e-6).
+"""
 
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parents[2] / "benchmarks"))
 import convergence as cases  # noqa: E402  (the case set-ups shared with the convergence study)
+
+MEASURED = {(1, 25): None, (1, 50): None, (2, 25): None, (2, 50): None}  # L1 [m], docs/validation.md
 
 
 @pytest.fixture(scope="module")
@@ -20,11 +27,10 @@ def subcritical():
 def test_subcritical_converges_faster_at_second_order(subcritical):
     orders = {order: cases.measured_orders([25, 50], [subcritical[(order, n)].error for n in (25, 50)])[0]
               for order in (1, 2)}
-    # smooth steady flow: theory 1 and 2; the limiter clips the crest extremum, so order 2 measures ~1.5-2
-    assert 0.8 < orders[1] < 1.3
-    assert orders[2] > 1.4
-    assert subcritical[(1, 50)].error < 1.5 * 5.95e-3
-    assert subcritical[(2, 50)].error < 1.5 * 2.41e-3
+    assert ORDER_1[0] < orders[1] < ORDER_1[1]
+    assert orders[2] > ORDER_2_MIN
+    for key, measured in MEASURED.items():
+        assert subcritical[key].error < 1.5 * measured, key
     for outcome in subcritical.values():
         assert outcome.extra["imbalance"] < 1e-6  # steady: what comes in goes out
 
@@ -36,6 +42,7 @@ def test_subcritical_on_a_perturbed_grid(subcritical):
 
 def test_transcritical_jump():
     outcome = cases.bump_transcritical_jump(50, 2)
-    assert outcome.error < 1.5 * 2.44e-3  # measured at n = 50, order 2
+    assert outcome.error < 1.5 * JUMP_MEASURED
     cell = cases.exact.Bump().length / 50
     assert outcome.extra["jump_error"] < cell  # a captured shock sits within one cell of Rankine-Hugoniot
+    assert outcome.extra["imbalance"] < 1e-6

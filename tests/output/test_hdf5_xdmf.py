@@ -9,7 +9,7 @@ import pytest
 
 from taichi_driftwood.build import add_output, build_simulation
 from taichi_driftwood.config import Scene, find_scene
-from taichi_driftwood.output.hdf5 import (SCHEMA_VERSION, STATUS, ResultExists, ResultVersionError, open_result,
+from taichi_driftwood.output.hdf5 import (SCHEMA_VERSION, STATUS, HDF5Result, ResultExists, ResultVersionError, open_result,
                                           read_snapshots)
 from taichi_driftwood.simulation import SimulationAborted
 
@@ -63,11 +63,10 @@ def test_layout_attributes_and_volume_balance(scene, result):
 
 
 def test_existing_result_is_never_overwritten_unasked(scene, result):
-    path, _ = result
+    path, sim = result
     before = path.read_bytes()
-    sim = build_simulation(scene)
     with pytest.raises(ResultExists, match="exists; pass --overwrite"):
-        add_output(sim, path.parent)
+        HDF5Result(path, sim.geometry, scene=scene)
     assert path.read_bytes() == before
 
 
@@ -109,17 +108,19 @@ def test_xdmf_is_well_formed_and_points_at_existing_datasets(result):
                 assert f[dataset].shape == dims, dataset
 
 
-def test_guard_stops_a_bad_state_and_keeps_what_was_written(scene, tmp_path):
-    sim = build_simulation(scene)
+def test_guard_stops_a_bad_state_and_keeps_what_was_written(scene, result, tmp_path):
+    _, sim = result  # the finished run goes on into a new file (one solver per test module: fields are costly)
+    sim.output_writers.clear()
     res = add_output(sim, tmp_path)
-    sim.run(until=scene.output.snapshot_interval)  # two good snapshots: t = 0 and one interval
+    start, interval = sim.clock.time, scene.output.snapshot_interval
+    sim.run(duration=interval)  # two good snapshots: at the start and one interval later
     h = sim.flow.h.to_numpy()
     h[3, 4] = np.nan
     sim.flow.h.from_numpy(h)
     with pytest.raises(SimulationAborted, match=r"NaN or Inf in the flow state in cell \(i=3, j=4\) at x = .* t = "):
-        sim.run(until=scene.run.duration)
+        sim.run(duration=interval)
     res.close("aborted")
     snaps = read_snapshots(tmp_path / f"{scene.name}.h5")
-    assert len(snaps["time"]) == 2 and np.all(np.isfinite(snaps["h"]))
+    assert list(snaps["time"]) == [start, start + interval] and np.all(np.isfinite(snaps["h"]))
     with open_result(tmp_path / f"{scene.name}.h5") as f:
         assert f["run_status"][0] == STATUS["aborted"]
