@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..coupling.locate import PAST_END
+
 
 @dataclass
 class LogHistory:
@@ -19,7 +21,9 @@ class LogHistory:
     mean_speed: list = field(default_factory=list)  # mean speed of released logs [m/s]
     max_overlap: list = field(default_factory=list)  # largest element overlap since the last call [m]
     contacts: list = field(default_factory=list)  # element contacts in force
-    lost_elements: list = field(default_factory=list)  # elements found outside the channel
+    lost_elements: list = field(default_factory=list)  # elements found beyond a bank
+    past_end_elements: list = field(default_factory=list)  # elements beyond the inlet or outlet section
+    logs_past_end: list = field(default_factory=list)  # logs wholly beyond the inlet or outlet (left the reach)
 
 
 class LogMonitor:
@@ -31,6 +35,7 @@ class LogMonitor:
         self.diameter = np.asarray(diameters, dtype=np.float64)
         self.element_log = logs.log_of.to_numpy()[: logs.n_elements]
         self.element_radius = logs.radius.to_numpy()[: logs.n_elements]
+        self.elements_per_log = np.bincount(self.element_log, minlength=logs.n_logs)
         self.history = LogHistory()
         self.latest: dict | None = None
 
@@ -50,5 +55,9 @@ class LogMonitor:
         h.max_overlap.append(overlap)
         h.contacts.append(int(self.logs.contact_count()))
         h.lost_elements.append(int(self.coupling.lost_elements))
+        h.past_end_elements.append(int(self.coupling.past_end_elements))
+        past = self.coupling.locator.cell.to_numpy()[: self.logs.n_elements, 0] == PAST_END
+        h.logs_past_end.append(int((np.bincount(self.element_log[past], minlength=self.logs.n_logs)
+                                    == self.elements_per_log).sum()))
         self.latest = dict(state, speed=speed, released=released, caught_by=caught, caught=caught >= 0,
                            length=self.length, diameter=self.diameter)

@@ -41,7 +41,8 @@ class FlowLogCoupler:
         self.area_cell.from_numpy(grid.area_cell)
         self.locator.seed(logs.element_positions())
         self.substeps_last = 0
-        self.lost_elements = 0
+        self.lost_elements = 0  # beyond a bank at the last sampling (0 unless a log escaped the channel)
+        self.past_end_elements = 0  # beyond the inlet or outlet section (logs that left the reach)
 
     @property
     def released(self) -> bool:
@@ -76,6 +77,7 @@ class FlowLogCoupler:
         """Depth-averaged velocity and depth at every element (input of the drag Eq. 1)."""
         self.locator.locate(self.logs.position, self.logs.n_elements)
         self.lost_elements = int(self.locator.lost[None])
+        self.past_end_elements = int(self.locator.past_end[None])
         self._interpolate_flow(self.flow.h, self.flow.hu, self.flow.hv, self.flow.params.h_dry)
 
     @ti.kernel

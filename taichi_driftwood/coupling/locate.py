@@ -18,7 +18,9 @@ from ..grid import Grid
 
 WALK_STEPS = 64  # cells an element may be walked per flow step: far more than it moves (< 1 cell)
 NEWTON_STEPS = 6  # inverse bilinear map: quadratic convergence from the cell centre
-OUTSIDE = -1  # cell index of an element that is not inside the channel
+OUTSIDE = -1  # cell index of an element beyond a bank (it left the channel: must not happen)
+PAST_END = -2  # cell index of an element beyond the inlet or outlet section (out of the modelled reach)
+INSIDE, BEYOND_BANK, BEYOND_END = 0, 1, 2  # outcome of a walk
 
 
 @ti.func
@@ -39,10 +41,11 @@ class ElementLocator:
         self.y_node = ti.field(float, shape=(self.ni + 1, self.nj + 1))  # [m]
         self._cell_centres = np.stack([grid.x_cell.ravel(), grid.y_cell.ravel()], axis=-1)
         self.n = max(n_elements, 1)
-        self.cell = ti.Vector.field(2, ti.i32, shape=self.n)  # (i, j) holding the element, or OUTSIDE
+        self.cell = ti.Vector.field(2, ti.i32, shape=self.n)  # (i, j) holding the element, OUTSIDE or PAST_END
         self.stencil = ti.Vector.field(2, ti.i32, shape=self.n)  # lower-left cell of the 4-cell stencil
         self.weight = ti.Vector.field(4, float, shape=self.n)  # bilinear weights of stencil cells 00,10,01,11
-        self.lost = ti.field(ti.i32, shape=())  # elements found outside the channel in the last call
+        self.lost = ti.field(ti.i32, shape=())  # elements found beyond a bank in the last call
+        self.past_end = ti.field(ti.i32, shape=())  # elements found beyond the inlet or outlet section
         self.x_node.from_numpy(grid.x_node)
         self.y_node.from_numpy(grid.y_node)
 
@@ -60,11 +63,11 @@ class ElementLocator:
 
     @ti.func
     def _walk(self, e, px, py):
-        """Walk element e's cell towards p; returns (i, j, inside)."""
+        """Walk element e's cell towards p; returns (i, j, INSIDE | BEYOND_BANK | BEYOND_END)."""
         i, j = self.cell[e][0], self.cell[e][1]
         if i < 0:
             i, j = 0, 0
-        inside = 0
+        outcome = BEYOND_BANK
         for _ in range(WALK_STEPS):
             x00, y00 = self.x_node[i, j], self.y_node[i, j]
             x10, y10 = self.x_node[i + 1, j], self.y_node[i + 1, j]
@@ -76,7 +79,7 @@ class ElementLocator:
             s_west = edge_side(x01, y01, x00, y00, px, py)  # xi-face i
             worst = ti.min(ti.min(s_south, s_east), ti.min(s_north, s_west))
             if worst >= 0.0:
-                inside = 1
+                outcome = INSIDE
                 break
             di, dj = 0, 0
             if s_south == worst:
@@ -88,10 +91,13 @@ class ElementLocator:
             else:
                 di = -1
             ni_, nj_ = i + di, j + dj
-            if ni_ < 0 or ni_ >= self.ni or nj_ < 0 or nj_ >= self.nj:
-                break  # the point lies beyond a boundary line of the grid
+            if ni_ < 0 or ni_ >= self.ni:
+                outcome = BEYOND_END
+                break
+            if nj_ < 0 or nj_ >= self.nj:
+                break  # beyond a bank line
             i, j = ni_, nj_
-        return i, j, inside
+        return i, j, outcome
 
     @ti.func
     def _local_coordinates(self, i, j, px, py):
@@ -124,12 +130,16 @@ class ElementLocator:
     def locate(self, position: ti.template(), n_active: ti.i32):
         """Cell, 4-cell stencil and bilinear weights of each element at ``position`` (a 2-vector field)."""
         self.lost[None] = 0
+        self.past_end[None] = 0
         for e in range(n_active):
             px, py = position[e][0], position[e][1]
-            i, j, inside = self._walk(e, px, py)
-            if inside == 0:
+            i, j, outcome = self._walk(e, px, py)
+            if outcome == BEYOND_BANK:
                 self.lost[None] += 1
                 self.cell[e] = ti.Vector([OUTSIDE, OUTSIDE])
+            elif outcome == BEYOND_END:
+                self.past_end[None] += 1
+                self.cell[e] = ti.Vector([PAST_END, PAST_END])
             else:
                 self.cell[e] = ti.Vector([i, j])
             a, b = self._local_coordinates(i, j, px, py)

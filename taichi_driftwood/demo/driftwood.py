@@ -150,6 +150,7 @@ def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = Tru
         "accumulation_ratio": tracker.ratio(), "dam_up_max_cm": 100 * rise["max"],
         "dam_up_section_cm": 100 * rise["section_mean"], "dam_up_section_s": rise["section_s"],
         "lost_elements_max": max(monitor.history.lost_elements or [0]),
+        "logs_past_outlet": (monitor.history.logs_past_end or [0])[-1],
         "max_overlap_m": max(monitor.history.max_overlap or [0.0]),
         "volume_balance_error_m3": float(_last_diagnostic(result.path, "volume_balance_error")),
         "wall_s": time.perf_counter() - wall0, "wall_logs_run_s": wall_logs, "frames": len(frames),
@@ -173,8 +174,10 @@ def print_summary(summary: dict) -> None:
     print(f"  accumulation ratio: {summary['accumulation_ratio']:.2f}")
     print(f"  dam-up upstream of the piers: max {summary['dam_up_max_cm']:.1f} cm, width-averaged "
           f"{summary['dam_up_section_cm']:.1f} cm at s = {summary['dam_up_section_s']:.0f} m")
-    print(f"  volume balance error: {summary['volume_balance_error_m3']:.3g} m3; elements outside the channel: "
-          f"{summary['lost_elements_max']}; largest overlap {1000 * summary['max_overlap_m']:.1f} mm")
+    print(f"  left the reach: {summary['logs_past_outlet']} logs; elements ever beyond a bank: "
+          f"{summary['lost_elements_max']}")
+    print(f"  volume balance error: {summary['volume_balance_error_m3']:.3g} m3; largest element overlap "
+          f"{1000 * summary['max_overlap_m']:.1f} mm")
     print(f"  run time: {summary['wall_s']:.0f} s wall ({summary['frames']} frames) -> {summary['gif']}")
 
 

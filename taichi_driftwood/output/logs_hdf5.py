@@ -34,7 +34,9 @@ class LogWriter:
             "contacts": _growing(g, "contacts", (), np.int64, "1", "element contacts in force"),
             "max_overlap": _growing(g, "max_overlap", (), np.float64, "m", "largest overlap since the last row"),
             "dem_substeps": _growing(g, "dem_substeps", (), np.int64, "1", "DEM substeps of the last flow step"),
-            "lost_elements": _growing(g, "lost_elements", (), np.int64, "1", "elements outside the channel"),
+            "lost_elements": _growing(g, "lost_elements", (), np.int64, "1", "elements beyond a bank (0: none escaped)"),
+            "past_end_elements": _growing(g, "past_end_elements", (), np.int64, "1",
+                                          "elements beyond the inlet or outlet section (logs that left the reach)"),
         }
         self.time = _growing(g, "time", (), np.float64, "s", "simulated time of each row")
         result.file.flush()
@@ -46,7 +48,8 @@ class LogWriter:
                   "released": m["released"], "caught_by": m["caught_by"],
                   "caught_per_catcher": h.caught_per_catcher[-1], "accumulation_ratio": h.ratio[-1],
                   "contacts": h.contacts[-1], "max_overlap": h.max_overlap[-1],
-                  "dem_substeps": self.monitor.coupling.substeps_last, "lost_elements": h.lost_elements[-1]}
+                  "dem_substeps": self.monitor.coupling.substeps_last, "lost_elements": h.lost_elements[-1],
+                  "past_end_elements": h.past_end_elements[-1]}
         for name, ds in self.rows.items():
             _append(ds, values[name])
         _append(self.time, sim.clock.time)

@@ -3,7 +3,7 @@
 import numpy as np
 import taichi as ti
 
-from taichi_driftwood.coupling.locate import OUTSIDE, ElementLocator
+from taichi_driftwood.coupling.locate import OUTSIDE, PAST_END, ElementLocator
 from taichi_driftwood.grid import bend, perturbed, rotated, straight
 
 
@@ -60,10 +60,12 @@ def test_weights_sum_to_one_and_reproduce_linear_fields_exactly():
     np.testing.assert_allclose(f, 3.0 * fi + 7.0 * fj, atol=1e-9)
 
 
-def test_points_beyond_the_banks_are_reported_outside():
+def test_points_beyond_the_banks_and_past_the_ends_are_told_apart():
     grid = straight(50, 10, 10, 5)
-    p = np.array([[25.0, 0.0], [25.0, 7.0], [25.0, -6.0], [60.0, 0.0]])
+    p = np.array([[25.0, 0.0], [25.0, 7.0], [25.0, -6.0], [60.0, 0.0], [-3.0, 1.0]])
     loc = _locate(grid, p, p * 0 + [25.0, 0.0])
     cell = loc.cell.to_numpy()
-    assert loc.lost[None] == 3
-    assert (cell[1:] == OUTSIDE).all() and (cell[0] >= 0).all()
+    assert loc.lost[None] == 2 and loc.past_end[None] == 2
+    assert (cell[0] >= 0).all()
+    assert (cell[1:3] == OUTSIDE).all()  # escaped through a bank
+    assert (cell[3:] == PAST_END).all()  # beyond the outlet / inlet section
