@@ -64,22 +64,29 @@ def build_flow(scene: Scene, geometry: Geometry) -> FlowSolver:
     return flow
 
 
-def build_logs(scene: Scene, geometry: Geometry, flow: FlowSolver):
-    """(logs, coupling) for a scene with [logs] (see :mod:`taichi_driftwood.build_logs`; the demo also
-    keeps its accumulation tracker)."""
-    from .build_logs import build_logs as build_log_half
-    logs, coupling, _tracker = build_log_half(scene, geometry, flow)
-    return logs, coupling
+LOG_MONITOR_INTERVAL = 1.0  # simulated seconds between accumulation checks (and /logs rows) [s]
 
 
 def build_simulation(scene: Scene, *, geometry: Geometry | None = None, with_logs: bool = True) -> Simulation:
-    """Everything a scene describes, ready to run (Taichi must be initialised: runtime.init)."""
+    """Everything a scene describes, ready to run (Taichi must be initialised: runtime.init).
+
+    A scene with logs also gets the log monitor (accumulation bookkeeping) as ``callbacks["logs"]``;
+    ``sim.accumulation`` is its tracker.
+    """
     geometry = geometry if geometry is not None else make_geometry(scene)
     flow = build_flow(scene, geometry)
-    logs = coupling = None
+    logs = coupling = tracker = None
     if with_logs and scene.has_logs:
-        logs, coupling = build_logs(scene, geometry, flow)
-    return Simulation(flow, logs=logs, coupling=coupling, name=scene.name, scene=scene, geometry=geometry)
+        from .build_logs import build_logs
+        logs, coupling, tracker = build_logs(scene, geometry, flow)
+    sim = Simulation(flow, logs=logs, coupling=coupling, name=scene.name, scene=scene, geometry=geometry)
+    sim.accumulation = tracker
+    if logs is not None:
+        from .analysis.monitor import LogMonitor
+        lengths = [scene.logs.length_of(k) for k in range(logs.n_logs)]
+        monitor = LogMonitor(logs, coupling, tracker, lengths, [scene.logs.diameter] * logs.n_logs)
+        sim.add_callback("logs", monitor, TimeInterval(LOG_MONITOR_INTERVAL))
+    return sim
 
 
 def add_output(sim: Simulation, out_dir: str | Path, *, overwrite: bool = False, xdmf: bool = True):
@@ -93,4 +100,8 @@ def add_output(sim: Simulation, out_dir: str | Path, *, overwrite: bool = False,
                         attrs={"arch": settings.get("arch", ""), "precision": settings.get("precision", "")})
     sim.add_writer("hdf5_snapshots", result.snapshot_writer(), TimeInterval(scene.output.snapshot_interval))
     sim.add_writer("hdf5_diagnostics", result.diagnostics_writer(), TimeInterval(scene.output.diagnostics_interval))
+    if "logs" in sim.callbacks:
+        from .output.logs_hdf5 import LogWriter
+        sim.add_writer("hdf5_logs", LogWriter(result, sim.callbacks["logs"].func, sim.accumulation.labels),
+                       TimeInterval(LOG_MONITOR_INTERVAL))
     return result

@@ -46,22 +46,15 @@ def run_member(member: Member, arch: str = "cpu", threads: int = 1) -> dict:
     from . import runtime
     if runtime.active() is None:  # a pool worker: once per process; in-process callers keep theirs
         runtime.init(arch, "f64", threads)
-    from .analysis.monitor import LogMonitor
-    from .build import build_flow
-    from .build_logs import build_logs
-    from .config import Scene, make_geometry
-    from .simulation import Simulation, TimeInterval
+    from .build import build_simulation
+    from .config import Scene
     start = time.perf_counter()
     scene = Scene.from_dict(member.raw)
-    geometry = make_geometry(scene)
-    flow = build_flow(scene, geometry)
-    logs, coupling, tracker = build_logs(scene, geometry, flow)
-    sim = Simulation(flow, logs=logs, coupling=coupling, name=scene.name, scene=scene, geometry=geometry)
-    monitor = LogMonitor(logs, coupling, tracker, [member.length] * logs.n_logs, [scene.logs.diameter] * logs.n_logs)
-    sim.add_callback("logs", monitor, TimeInterval(1.0))
+    sim = build_simulation(scene)
     sim.run(until=scene.run.duration)
+    tracker, monitor = sim.accumulation, sim.callbacks["logs"].func
     return {"length": member.length, "seed": member.seed, "ratio": tracker.ratio(),
-            "caught": tracker.counts().tolist(), "logs": logs.n_logs, "wall_s": time.perf_counter() - start,
+            "caught": tracker.counts().tolist(), "logs": sim.logs.n_logs, "wall_s": time.perf_counter() - start,
             "lost_elements_max": max(monitor.history.lost_elements)}
 
 

@@ -10,7 +10,6 @@ from pathlib import Path
 
 import h5py
 import numpy as np
-import pytest
 
 from taichi_driftwood.config import Scene, find_scene
 from taichi_driftwood.output.hdf5 import STATUS, read_snapshots

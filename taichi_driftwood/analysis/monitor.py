@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..coupling.locate import PAST_END
+from ..coupling.locate import BEYOND_END
 
 
 @dataclass
@@ -56,7 +56,7 @@ class LogMonitor:
         h.contacts.append(int(self.logs.contact_count()))
         h.lost_elements.append(int(self.coupling.lost_elements))
         h.past_end_elements.append(int(self.coupling.past_end_elements))
-        past = self.coupling.locator.cell.to_numpy()[: self.logs.n_elements, 0] == PAST_END
+        past = self.coupling.locator.status.to_numpy()[: self.logs.n_elements] == BEYOND_END
         h.logs_past_end.append(int((np.bincount(self.element_log[past], minlength=self.logs.n_logs)
                                     == self.elements_per_log).sum()))
         self.latest = dict(state, speed=speed, released=released, caught_by=caught, caught=caught >= 0,

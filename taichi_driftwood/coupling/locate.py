@@ -18,9 +18,8 @@ from ..grid import Grid
 
 WALK_STEPS = 64  # cells an element may be walked per flow step: far more than it moves (< 1 cell)
 NEWTON_STEPS = 6  # inverse bilinear map: quadratic convergence from the cell centre
-OUTSIDE = -1  # cell index of an element beyond a bank (it left the channel: must not happen)
-PAST_END = -2  # cell index of an element beyond the inlet or outlet section (out of the modelled reach)
-INSIDE, BEYOND_BANK, BEYOND_END = 0, 1, 2  # outcome of a walk
+INSIDE, BEYOND_BANK, BEYOND_END = 0, 1, 2  # where an element is: in a cell, past a bank line (it left the
+# channel: must not happen), past the inlet or outlet section (it left the modelled reach)
 
 
 @ti.func
@@ -41,7 +40,9 @@ class ElementLocator:
         self.y_node = ti.field(float, shape=(self.ni + 1, self.nj + 1))  # [m]
         self._cell_centres = np.stack([grid.x_cell.ravel(), grid.y_cell.ravel()], axis=-1)
         self.n = max(n_elements, 1)
-        self.cell = ti.Vector.field(2, ti.i32, shape=self.n)  # (i, j) holding the element, OUTSIDE or PAST_END
+        self.cell = ti.Vector.field(2, ti.i32, shape=self.n)  # (i, j) holding the element, or the last cell
+        # the walk reached before the boundary it lies beyond (the next walk starts there)
+        self.status = ti.field(ti.i32, shape=self.n)  # INSIDE, BEYOND_BANK or BEYOND_END
         self.stencil = ti.Vector.field(2, ti.i32, shape=self.n)  # lower-left cell of the 4-cell stencil
         self.weight = ti.Vector.field(4, float, shape=self.n)  # bilinear weights of stencil cells 00,10,01,11
         self.lost = ti.field(ti.i32, shape=())  # elements found beyond a bank in the last call
@@ -65,8 +66,6 @@ class ElementLocator:
     def _walk(self, e, px, py):
         """Walk element e's cell towards p; returns (i, j, INSIDE | BEYOND_BANK | BEYOND_END)."""
         i, j = self.cell[e][0], self.cell[e][1]
-        if i < 0:
-            i, j = 0, 0
         outcome = BEYOND_BANK
         for _ in range(WALK_STEPS):
             x00, y00 = self.x_node[i, j], self.y_node[i, j]
@@ -136,12 +135,10 @@ class ElementLocator:
             i, j, outcome = self._walk(e, px, py)
             if outcome == BEYOND_BANK:
                 self.lost[None] += 1
-                self.cell[e] = ti.Vector([OUTSIDE, OUTSIDE])
             elif outcome == BEYOND_END:
                 self.past_end[None] += 1
-                self.cell[e] = ti.Vector([PAST_END, PAST_END])
-            else:
-                self.cell[e] = ti.Vector([i, j])
+            self.cell[e] = ti.Vector([i, j])
+            self.status[e] = outcome
             a, b = self._local_coordinates(i, j, px, py)
             # fractional index measured from the centre of cell (0, 0)
             fi = ti.min(ti.max(i + a - 0.5, 0.0), self.ni - 1.0)

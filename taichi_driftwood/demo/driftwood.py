@@ -28,7 +28,6 @@ SCENES = ("bend", "forest")
 QUICK = {"logs": {"count": 30}, "run_after_release": 20.0, "frame_interval": 1.0}
 PAPER = {"grid": {"nj": 50}, "dem": {"dt": 5e-4}, "run": {"duration": 1200.0}}
 FRAME_INTERVAL = 2.0  # simulated seconds between GIF frames
-MONITOR_INTERVAL = 1.0  # simulated seconds between accumulation checks and log rows in the HDF5
 
 
 def scene_raw(name: str) -> tuple[dict, str]:
@@ -77,31 +76,24 @@ def reference_surface(scene, geometry) -> np.ndarray:
 def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = True, frame_interval: float = FRAME_INTERVAL):
     """Run the scene with logs, write every output, return the summary dict."""
     from ..analysis import dam_up
-    from ..analysis.monitor import LogMonitor
-    from ..build import add_output, build_flow
-    from ..build_logs import build_logs
+    from ..build import add_output, build_simulation
+    from ..build_logs import pier_heading
     from ..config import make_geometry
     from ..config.geometry import pier_centre, tree_positions
     from ..output.figures import accumulation_figure, profile_figure
-    from ..output.logs_hdf5 import LogWriter
     from ..output.render import Obstacles2D, TopViewRenderer, pier_outline, write_gif
-    from ..simulation import IterationInterval, ProgressBar, Simulation, TimeInterval
+    from ..simulation import IterationInterval, ProgressBar, TimeInterval
 
     wall0 = time.perf_counter()
     geometry = make_geometry(scene)
     grid = geometry.grid
-    flow = build_flow(scene, geometry)
-    logs, coupling, tracker = build_logs(scene, geometry, flow)
-    sim = Simulation(flow, logs=logs, coupling=coupling, name=scene.name, scene=scene, geometry=geometry)
+    sim = build_simulation(scene, geometry=geometry)
+    flow, logs, coupling, tracker = sim.flow, sim.logs, sim.coupling, sim.accumulation
+    monitor = sim.callbacks["logs"].func
     result = add_output(sim, out_dir, overwrite=overwrite)
-    lengths = [scene.logs.length_of(k) for k in range(logs.n_logs)]
-    monitor = LogMonitor(logs, coupling, tracker, lengths, np.full(logs.n_logs, scene.logs.diameter))
-    sim.add_callback("logs", monitor, TimeInterval(MONITOR_INTERVAL))
-    sim.add_writer("hdf5_logs", LogWriter(result, monitor, tracker.labels), TimeInterval(MONITOR_INTERVAL))
 
     outlines = []
     for pier in scene.pier:
-        from ..build_logs import pier_heading
         centre = pier_centre(grid, pier)
         if pier.shape == "circle":
             outlines.append(pier_outline(centre, diameter=pier.diameter))

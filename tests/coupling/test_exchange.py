@@ -1,7 +1,6 @@
 """Two-way coupling: exact momentum exchange, logs carried by the current, grounding on a bar."""
 
 import numpy as np
-import pytest
 
 from taichi_driftwood.coupling import FlowLogCoupler
 from taichi_driftwood.flow import FlowParams, FlowSolver, initial

@@ -3,7 +3,7 @@
 import numpy as np
 import taichi as ti
 
-from taichi_driftwood.coupling.locate import OUTSIDE, PAST_END, ElementLocator
+from taichi_driftwood.coupling.locate import BEYOND_BANK, BEYOND_END, INSIDE, ElementLocator
 from taichi_driftwood.grid import bend, perturbed, rotated, straight
 
 
@@ -64,8 +64,13 @@ def test_points_beyond_the_banks_and_past_the_ends_are_told_apart():
     grid = straight(50, 10, 10, 5)
     p = np.array([[25.0, 0.0], [25.0, 7.0], [25.0, -6.0], [60.0, 0.0], [-3.0, 1.0]])
     loc = _locate(grid, p, p * 0 + [25.0, 0.0])
-    cell = loc.cell.to_numpy()
+    status = loc.status.to_numpy()
     assert loc.lost[None] == 2 and loc.past_end[None] == 2
-    assert (cell[0] >= 0).all()
-    assert (cell[1:3] == OUTSIDE).all()  # escaped through a bank
-    assert (cell[3:] == PAST_END).all()  # beyond the outlet / inlet section
+    np.testing.assert_array_equal(status, [INSIDE, BEYOND_BANK, BEYOND_BANK, BEYOND_END, BEYOND_END])
+    # the walk keeps the last cell it reached, so an element beyond the outlet is found again from
+    # there (and back inside when it returns), not from the far end of the grid
+    np.testing.assert_array_equal(loc.cell.to_numpy()[3], [grid.ni - 1, 2])
+    field = ti.Vector.field(2, float, shape=len(p))
+    field.from_numpy(np.array([[25.0, 0.0], [25.0, 0.5], [25.0, -0.5], [62.0, 0.3], [49.0, 1.0]]))
+    loc.locate(field, len(p))
+    np.testing.assert_array_equal(loc.status.to_numpy(), [INSIDE, INSIDE, INSIDE, BEYOND_END, INSIDE])

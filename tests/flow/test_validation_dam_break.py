@@ -8,7 +8,6 @@ resolution: a regression margin; the measured orders are checked against theory 
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parents[2] / "benchmarks"))
