@@ -77,11 +77,9 @@ def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = Tru
     """Run the scene with logs, write every output, return the summary dict."""
     from ..analysis import dam_up
     from ..build import add_output, build_simulation
-    from ..build_logs import pier_heading
     from ..config import make_geometry
-    from ..config.geometry import pier_centre, tree_positions
     from ..output.figures import accumulation_figure, profile_figure
-    from ..output.render import Obstacles2D, TopViewRenderer, pier_outline, write_gif
+    from ..output.render import TopViewRenderer, scene_obstacles, write_gif
     from ..simulation import IterationInterval, ProgressBar, TimeInterval
 
     wall0 = time.perf_counter()
@@ -92,18 +90,7 @@ def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = Tru
     monitor = sim.callbacks["logs"].func
     result = add_output(sim, out_dir, overwrite=overwrite)
 
-    outlines = []
-    for pier in scene.pier:
-        centre = pier_centre(grid, pier)
-        if pier.shape == "circle":
-            outlines.append(pier_outline(centre, diameter=pier.diameter))
-        else:
-            outlines.append(pier_outline(centre, length=pier.length, width=pier.width,
-                                         angle_deg=np.degrees(pier_heading(grid, pier))))
-    trees = np.concatenate([tree_positions(grid, p) for p in scene.forest]) if scene.forest else np.zeros((0, 2))
-    radii = np.concatenate([np.full(len(tree_positions(grid, p)), 0.5 * p.diameter) for p in scene.forest]) \
-        if scene.forest else np.zeros(0)
-    renderer = TopViewRenderer(grid, Obstacles2D(outlines, trees, radii), field="speed", vmax=5.0)
+    renderer = TopViewRenderer(grid, scene_obstacles(scene, grid), field="speed", vmax=5.0)
     frames = []
 
     def capture(s):

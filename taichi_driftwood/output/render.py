@@ -12,12 +12,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
-from matplotlib.patches import Circle, Polygon  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
 from PIL import Image  # noqa: E402
 
 FIELDS = {"speed": ("flow speed |u| [m/s]", "viridis"), "depth": ("water depth h [m]", "Blues")}
 LOG_FREE, LOG_CAUGHT = "#8b4513", "#d62728"  # drifting logs brown, caught logs red
 MIN_LOG_WIDTH_PT = 0.8  # logs are drawn to scale but never thinner than this, or they vanish
+MIN_TREE_SIZE_PT = 2.0  # likewise the diameter of a drawn tree trunk
 
 
 @dataclass(frozen=True)
@@ -49,23 +50,23 @@ class TopViewRenderer:
                                        vmin=0.0, vmax=vmax or 1.0, shading="flat")
         self.fig.colorbar(self.mesh, cax=cax, label=label)
         self.vmax_fixed = vmax is not None
+        self.ax.set_xlim(x0 - pad, x1 + pad)
+        self.ax.set_ylim(y0 - pad, y1 + pad)
+        self.ax.set_aspect("equal")
         self.ax.plot(grid.x_node[:, 0], grid.y_node[:, 0], "k-", lw=1.0)
         self.ax.plot(grid.x_node[:, -1], grid.y_node[:, -1], "k-", lw=1.0)
         self.ax.add_collection(PatchCollection([Polygon(p, closed=True) for p in obstacles.pier_outlines],
                                                facecolor="0.3", edgecolor="k", lw=0.5, zorder=3))
-        if len(obstacles.tree_centres):
-            self.ax.add_collection(PatchCollection(
-                [Circle(c, r) for c, r in zip(obstacles.tree_centres, obstacles.tree_radii)],
-                facecolor="#2e7d32", edgecolor="none", zorder=3))
+        if len(obstacles.tree_centres):  # trunks to scale, but never smaller than a visible dot
+            self.fig.canvas.draw()
+            size = np.maximum(2.0 * obstacles.tree_radii * self._points_per_metre(), MIN_TREE_SIZE_PT) ** 2
+            self.ax.scatter(obstacles.tree_centres[:, 0], obstacles.tree_centres[:, 1], s=size, c="#2e7d32",
+                            linewidths=0, zorder=3)
         self.logs = LineCollection([], zorder=4, capstyle="butt")
         self.ax.add_collection(self.logs)
-        self.ax.set_xlim(x0 - pad, x1 + pad)
-        self.ax.set_ylim(y0 - pad, y1 + pad)
-        self.ax.set_aspect("equal")
         self.ax.set_xlabel("x [m]")
         self.ax.set_ylabel("y [m]")
         self.title = self.ax.set_title("")
-        self._metres_to_points = None
 
     def _points_per_metre(self) -> float:
         bbox = self.ax.get_window_extent()
@@ -115,3 +116,46 @@ def pier_outline(centre, diameter=None, length=None, width=None, angle_deg=0.0, 
     c, s = np.cos(np.deg2rad(angle_deg)), np.sin(np.deg2rad(angle_deg))
     corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * [0.5 * length, 0.5 * width]
     return np.stack([cx + c * corners[:, 0] - s * corners[:, 1], cy + s * corners[:, 0] + c * corners[:, 1]], axis=-1)
+
+
+def scene_obstacles(scene, grid) -> Obstacles2D:
+    """The piers and trees of a scene, as the renderer draws them."""
+    from ..build_logs import pier_heading
+    from ..config.geometry import pier_centre, tree_positions
+    outlines = []
+    for pier in scene.pier:
+        centre = pier_centre(grid, pier)
+        if pier.shape == "circle":
+            outlines.append(pier_outline(centre, diameter=pier.diameter))
+        else:
+            outlines.append(pier_outline(centre, length=pier.length, width=pier.width,
+                                         angle_deg=np.degrees(pier_heading(grid, pier))))
+    trees = [tree_positions(grid, patch) for patch in scene.forest]
+    centres = np.concatenate(trees) if trees else np.zeros((0, 2))
+    radii = np.concatenate([np.full(len(t), 0.5 * p.diameter) for t, p in zip(trees, scene.forest)]) if trees \
+        else np.zeros(0)
+    return Obstacles2D(outlines, centres, radii)
+
+
+def render_result(path: str | Path, png: str | Path, row: int = -1, field: str = "speed",
+                  window: tuple[float, float, float, float] | None = None) -> Path:
+    """Top view of a result file at flow snapshot ``row`` with the log row nearest in time."""
+    import h5py
+
+    from ..config import Scene, make_geometry
+    with h5py.File(path, "r") as f:
+        scene = Scene.from_text(f.attrs["scene"])
+        t = float(f["snapshots/time"][row])
+        flow = {name: f[f"snapshots/{name}"][row] for name in ("h", "u", "v")}
+        logs = None
+        if "logs" in f:
+            g = f["logs"]
+            k = int(np.argmin(np.abs(g["time"][:] - t)))
+            logs = {"centroid": g["centroid"][k], "angle": g["angle"][k], "length": g["length"][:],
+                    "diameter": g["diameter"][:], "released": g["released"][k].astype(bool),
+                    "caught": g["caught_by"][k] >= 0}
+    grid = make_geometry(scene).grid
+    renderer = TopViewRenderer(grid, scene_obstacles(scene, grid), field=field, vmax=5.0, window=window)
+    renderer.frame(t, flow, logs).convert("RGB").save(png)
+    renderer.close()
+    return Path(png)
