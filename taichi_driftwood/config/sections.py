@@ -277,7 +277,8 @@ class ReleaseConfig:
     eta_from: float = key(0.0, doc="release region: fraction across where it starts", ge=0, le=1)
     eta_to: float = key(1.0, doc="release region: fraction across where it ends", ge=0, le=1)
     start: float = key(0.0, doc="time of the first release", unit="s", ge=0)
-    interval: float = key(0.0, doc="time between releases of successive logs; 0 releases all at start", unit="s", ge=0)
+    interval: float = key(0.0, doc="time between releases of successive logs (staggered release is not implemented "
+                                   "yet: only 0, all logs at start, is accepted)", unit="s", ge=0, le=0)
 
     def check(self, path, given):
         if not self.s_end > self.s_start:
