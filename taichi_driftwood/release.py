@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .config.geometry import distance_to_polyline
+
 MAX_TRIES_PER_LOG = 2000
 
 
@@ -44,13 +46,6 @@ def _segment_gap(p1, q1, p2, q2) -> float:
     return min(point_segment(p1, p2, q2), point_segment(q1, p2, q2), point_segment(p2, p1, q1), point_segment(q2, p1, q1))
 
 
-def _polyline_distance(p, line) -> float:
-    a, b = line[:-1], line[1:]
-    ab = b - a
-    t = np.clip(((p - a) * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-300), 0.0, 1.0)
-    return float(np.min(np.linalg.norm(p - (a + t[:, None] * ab), axis=-1)))
-
-
 def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int, gap: float | None = None,
                    heading_spread_deg: float = 180.0) -> LogPose:
     """Place ``len(lengths)`` logs of the given lengths without overlap in the region.
@@ -74,7 +69,7 @@ def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int
             half = 0.5 * length * np.array([np.cos(a), np.sin(a)])
             p, q = c - half, c + half
             clear = 0.5 * diameter + gap
-            if any(_polyline_distance(e, bank) < clear for e in (p, q, c) for bank in banks):
+            if any(distance_to_polyline(bank, *e) < clear for e in (p, q, c) for bank in banks):
                 continue
             if any(_segment_gap(p, q, p2, q2) < diameter + gap for p2, q2 in placed):
                 continue
