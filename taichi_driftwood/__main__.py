@@ -1,11 +1,15 @@
 """Command line: ``python -m taichi_driftwood COMMAND ...`` (``taichi-driftwood`` once installed).
 
-  run SCENE --out DIR   validate, build and run a scene headless; writes DIR/<name>.h5 and .xdmf
+  run SCENE --out DIR   validate, build and run a scene headless; writes DIR/<name>.h5 and .xdmf, and
+                        the checkpoint DIR/<name>.checkpoint.h5 on the [output] checkpoint schedule
+  run SCENE --out DIR --restart CHECKPOINT
+                        continue a run from a checkpoint (bitwise the same result as a run never stopped)
   check SCENE           validate a scene only (every key, before anything is compiled)
 
 SCENE is a TOML file or the name of a scene shipped in taichi_driftwood/scenes/. Exit codes: 0 done;
 2 bad input (the one-line message names the key, the value and what is allowed); 3 the run was stopped
-by a guard (output written before is kept); 130 interrupted (Ctrl-C).
+by a guard (output written before is kept); 130 interrupted (Ctrl-C: the step in progress finishes
+and a checkpoint is written; a second Ctrl-C stops at once, without one).
 
 A command is a pair (add its arguments, run it) in COMMANDS: new ones (sweep, bench) plug in there.
 """
@@ -13,6 +17,7 @@ A command is a pair (add its arguments, run it) in COMMANDS: new ones (sweep, be
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import time
 
@@ -49,6 +54,8 @@ def _add_run_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--threads", type=int, help="CPU threads (default: [runtime] threads, or all cores)")
     p.add_argument("--duration", type=float, help="simulated seconds to run (default: [run] duration)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing result")
+    p.add_argument("--restart", metavar="CHECKPOINT",
+                   help="continue the run of this checkpoint (same scene; only run.duration may change)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -62,21 +69,46 @@ def cmd_check(args) -> int:
     return EXIT_OK
 
 
+def _check_restart(args, scene, path) -> None:
+    """Before anything is compiled: the checkpoint reads, is of this scene, and leaves time to run."""
+    from .checkpoint import CheckpointError, check_same_scene, read_checkpoint
+    try:
+        _, attrs = read_checkpoint(args.restart)
+        check_same_scene(scene, attrs["scene"], args.restart)
+    except CheckpointError as err:
+        raise UserError(str(err)) from None
+    if not path.is_file():
+        raise UserError(f"--restart: the result file {str(path)!r} it continues is missing")
+    if not scene.run.duration > attrs["time"]:
+        raise UserError(f"run.duration = {scene.run.duration:g}: the checkpoint is at t = {attrs['time']:.6g} s; "
+                        f"give a longer --duration to run on")
+
+
 def cmd_run(args) -> int:
     scene = _load_scene(args)
     from .output.hdf5 import ResultExists, check_writable, result_path
     path = result_path(args.out, scene.name)
-    try:
-        check_writable(path, args.overwrite)
-    except ResultExists as err:
-        raise UserError(str(err)) from None
+    if args.restart:
+        _check_restart(args, scene, path)
+    else:
+        try:
+            check_writable(path, args.overwrite)
+        except ResultExists as err:
+            raise UserError(str(err)) from None
 
     from . import runtime
     runtime.init(scene.runtime.arch, scene.runtime.precision, scene.runtime.threads)
     from .build import add_output, build_simulation
-    from .simulation import IterationInterval, ProgressBar, SimulationAborted
+    from .checkpoint import CheckpointError, checkpoint_path, restore_checkpoint, save_checkpoint
+    from .simulation import IterationInterval, ProgressBar, RunInterrupted, SimulationAborted
     sim = build_simulation(scene)
-    result = add_output(sim, args.out, overwrite=args.overwrite)
+    result = add_output(sim, args.out, overwrite=args.overwrite, resume=bool(args.restart))
+    if args.restart:
+        try:
+            restore_checkpoint(sim, args.restart)
+        except CheckpointError as err:
+            result.close("interrupted")
+            raise UserError(str(err)) from None
     if not args.quiet:
         sim.add_callback("progress", ProgressBar(), IterationInterval(1))
     status = "finished"
@@ -86,15 +118,25 @@ def cmd_run(args) -> int:
     except SimulationAborted as err:
         status = "aborted"
         print(f"error: {err}", file=sys.stderr)
+        saved = getattr(sim.output_writers.get("checkpoint"), "func", None)
+        if saved is not None and saved.last_time is not None:
+            print(f"the last checkpoint, at t = {saved.last_time:.6g} s, is {str(saved.path)!r}", file=sys.stderr)
+    except RunInterrupted:
+        status = "interrupted"
+        where = save_checkpoint(sim, checkpoint_path(args.out, scene.name))
+        print(f"interrupted at t = {sim.clock.time:.6g} s; the output written so far is kept and the checkpoint "
+              f"{str(where)!r} continues it: add --restart {where}", file=sys.stderr)
     except KeyboardInterrupt:
         status = "interrupted"
-        print(f"interrupted at t = {sim.clock.time:.6g} s; the output written so far is kept", file=sys.stderr)
+        print(f"interrupted at t = {sim.clock.time:.6g} s (second Ctrl-C: no checkpoint written); the output "
+              f"written so far is kept", file=sys.stderr)
     finally:
         count = result.snapshot_count if result.file is not None else 0
         result.close(status)
     wall = time.perf_counter() - start
     print(f"{scene.name}: {status} at t = {sim.clock.time:.6g} s after {sim.clock.iteration} steps in {wall:.1f} s "
-          f"wall time; {count} snapshots in {path}" + (f" (and {result.xdmf_path.name})" if result.xdmf_path else ""))
+          f"wall time; {count} snapshots in {path}" + (f" (and {result.xdmf_path.name})" if result.xdmf_path else "")
+          + (f"; {sim.recovered_steps} steps redone in smaller steps (Courant limit)" if sim.recovered_steps else ""))
     return {"finished": EXIT_OK, "aborted": EXIT_ABORTED, "interrupted": EXIT_INTERRUPTED}[status]
 
 
@@ -115,6 +157,7 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
+    logging.basicConfig(format="warning: %(message)s", level=logging.WARNING, stream=sys.stderr)
     try:
         return COMMANDS[args.command][1](args)
     except UserError as err:

@@ -20,7 +20,8 @@ from .simulation import Simulation, TimeInterval
 
 def flow_params(scene: Scene) -> FlowParams:
     f = scene.flow
-    return FlowParams(order=f.order, courant=f.courant, limiter=f.limiter, h_dry=f.h_dry, turbulence=f.turbulence)
+    return FlowParams(order=f.order, courant=f.courant, limiter=f.limiter, h_dry=f.h_dry, turbulence=f.turbulence,
+                      max_halvings=f.max_halvings)
 
 
 def boundary_specs(scene: Scene) -> dict[str, BoundarySpec]:
@@ -82,21 +83,28 @@ def build_simulation(scene: Scene, *, geometry: Geometry | None = None, with_log
     sim = Simulation(flow, logs=logs, coupling=coupling, name=scene.name, scene=scene, geometry=geometry)
     sim.accumulation = tracker
     if logs is not None:
+        from .analysis.log_guard import LogGuard
         from .analysis.monitor import LogMonitor
         lengths = [scene.logs.length_of(k) for k in range(logs.n_logs)]
         monitor = LogMonitor(logs, coupling, tracker, lengths, [scene.logs.diameter] * logs.n_logs)
         sim.add_callback("logs", monitor, TimeInterval(LOG_MONITOR_INTERVAL))
+        sim.add_callback("log_guard", LogGuard(monitor, scene.dem.overlap_limit * scene.logs.diameter,
+                                               scene.logs.diameter), TimeInterval(LOG_MONITOR_INTERVAL))
     return sim
 
 
-def add_output(sim: Simulation, out_dir: str | Path, *, overwrite: bool = False, xdmf: bool = True):
-    """The HDF5 result OUT/<name>.h5 (and .xdmf) on the [output] schedules; returns the open result."""
+def add_output(sim: Simulation, out_dir: str | Path, *, overwrite: bool = False, xdmf: bool = True,
+               resume: bool = False, checkpoints: bool = True):
+    """The HDF5 result OUT/<name>.h5 (and .xdmf) on the [output] schedules, and the checkpoint
+    OUT/<name>.checkpoint.h5 every output.checkpoint_interval (0: none); returns the open result.
+    ``resume``: continue the existing result (a restart; the checkpoint then cuts it back)."""
+    from .checkpoint import Checkpointer, checkpoint_path
     from .output.hdf5 import HDF5Result, result_path
     from .runtime import active
     scene = sim.scene
     settings = active() or {}
     result = HDF5Result(result_path(out_dir, scene.name), sim.geometry, scene=scene, fields=scene.output.fields,
-                        overwrite=overwrite, xdmf=xdmf,
+                        overwrite=overwrite, xdmf=xdmf, resume=resume,
                         attrs={"arch": settings.get("arch", ""), "precision": settings.get("precision", "")})
     sim.add_writer("hdf5_snapshots", result.snapshot_writer(), TimeInterval(scene.output.snapshot_interval))
     sim.add_writer("hdf5_diagnostics", result.diagnostics_writer(), TimeInterval(scene.output.diagnostics_interval))
@@ -104,4 +112,7 @@ def add_output(sim: Simulation, out_dir: str | Path, *, overwrite: bool = False,
         from .output.logs_hdf5 import LogWriter
         sim.add_writer("hdf5_logs", LogWriter(result, sim.callbacks["logs"].func, sim.accumulation.labels),
                        TimeInterval(LOG_MONITOR_INTERVAL))
+    if checkpoints and scene.output.checkpoint_interval > 0:
+        sim.add_writer("checkpoint", Checkpointer(checkpoint_path(out_dir, scene.name)),
+                       TimeInterval(scene.output.checkpoint_interval, lands=False))
     return result

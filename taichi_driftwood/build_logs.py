@@ -23,6 +23,16 @@ def dem_params(scene) -> DemParams:
     return DemParams(dt=d.dt, k_n=d.k_n, k_s=d.k_s, eta_n=d.eta_n, eta_s=d.eta_s, mu=d.mu, C_D=logs.C_D, C_M=logs.C_M)
 
 
+AUTO_MAX_SUBSTEPS = 400  # dem.substeps = 'auto': the coupled flow step is at most this many DEM steps
+
+
+def max_substeps(scene) -> int:
+    """The cap on DEM steps per coupled flow step: ``dem.substeps`` (a count N caps the flow step at
+    N dem.dt; the flow's CFL step still applies below it), or AUTO_MAX_SUBSTEPS for 'auto'."""
+    n = scene.dem.substeps
+    return AUTO_MAX_SUBSTEPS if n == "auto" else int(n)
+
+
 def log_shapes(scene) -> list[LogShape]:
     logs = scene.logs
     spacing = logs.element_spacing if logs.element_spacing is not None else logs.diameter
@@ -74,16 +84,22 @@ def catchers(scene, geometry: Geometry) -> list[Catcher]:
     return out
 
 
+def release_pose(scene, grid):
+    """The seeded positions and headings of the logs at release (raises ReleaseError if they do not fit)."""
+    release = scene.logs.release
+    return random_cluster(grid, [scene.logs.length_of(k) for k in range(scene.logs.count)], scene.logs.diameter,
+                          (release.s_start, release.s_end), (release.eta_from, release.eta_to), seed=release.seed)
+
+
 def build_logs(scene, geometry: Geometry, flow):
     """(LogSystem, FlowLogCoupler, AccumulationTracker) for a scene with [logs]."""
     shapes = log_shapes(scene)
     release = scene.logs.release
-    pose = random_cluster(geometry.grid, [s.length for s in shapes], scene.logs.diameter,
-                          (release.s_start, release.s_end), (release.eta_from, release.eta_to), seed=release.seed)
+    pose = release_pose(scene, geometry.grid)
     params = dem_params(scene)
     features = DemFeatures(drag=True, grounding=True, log_contacts=True)
     logs = LogSystem(shapes, pose.centroid, pose.angle, obstacles=obstacles(scene, geometry), params=params,
                      features=features)
-    coupling = FlowLogCoupler(geometry.grid, flow, logs, start_time=release.start)
+    coupling = FlowLogCoupler(geometry.grid, flow, logs, max_substeps=max_substeps(scene), start_time=release.start)
     tracker = AccumulationTracker(catchers(scene, geometry), logs.n_logs)
     return logs, coupling, tracker

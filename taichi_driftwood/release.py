@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config.geometry import distance_to_polyline
+from .config.geometry import cell_of_point, distance_to_polyline
 
 MAX_TRIES_PER_LOG = 2000
 
@@ -48,7 +48,8 @@ def _segment_gap(p1, q1, p2, q2) -> float:
 
 def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int, gap: float | None = None,
                    heading_spread_deg: float = 180.0) -> LogPose:
-    """Place ``len(lengths)`` logs of the given lengths without overlap in the region.
+    """Place ``len(lengths)`` logs of the given lengths without overlap in the region, each wholly in
+    the channel (clear of the banks, neither end past the inlet or the outlet section).
 
     ``heading_spread_deg``: headings are drawn within +-spread/2 of the channel direction (180 =
     any heading). ``gap`` is the clear distance kept between logs and to the banks (default: one
@@ -71,6 +72,8 @@ def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int
             clear = 0.5 * diameter + gap
             if any(distance_to_polyline(bank, *e) < clear for e in (p, q, c) for bank in banks):
                 continue
+            if cell_of_point(grid, *p) is None or cell_of_point(grid, *q) is None:  # past the inlet or outlet
+                continue
             if any(_segment_gap(p, q, p2, q2) < diameter + gap for p2, q2 in placed):
                 continue
             placed.append((p, q))
@@ -79,6 +82,7 @@ def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int
             break
         else:
             raise ReleaseError(
-                f"logs.release: could not place log {k + 1} of {len(lengths)} ({length} m) without overlap in "
+                f"logs.release: could not place log {k + 1} of {len(lengths)} ({length:g} m) clear of the others and wholly "
+                f"in the channel with its centre in "
                 f"s = {list(s_range)} m, eta = {list(eta_range)}; enlarge the region or release fewer logs")
     return LogPose(np.array(centroids), np.array(angles), lengths)

@@ -10,9 +10,18 @@ Nothing prints inside a step: the progress bar is a callback, run between steps 
 
 Stepping protocol: ``flow`` has ``stable_dt()`` and ``step(dt)``. When logs are coupled, ``coupling``
 provides ``stable_dt()`` (optional) and ``step(dt)``, which advances the flow and the logs together.
+
+Checkpoints: :meth:`Simulation.state_dict` gathers the state of the clock, of every schedule and of
+every model and callback that has one (``state_dict``/``load_state_dict``, as in PyTorch);
+:mod:`taichi_driftwood.checkpoint` writes it to a file. Ctrl-C during :meth:`Simulation.run` is
+honoured after the step in progress (:class:`RunInterrupted`), so the state is whole when it stops;
+a second Ctrl-C stops at once.
 """
 
+import logging
 import math
+import signal
+import threading
 import time as wallclock
 from dataclasses import dataclass, field
 from typing import Callable, Protocol
@@ -20,6 +29,9 @@ from typing import Callable, Protocol
 import taichi as ti
 
 from .flow.solver import CourantError
+from .logs.system import CapacityError
+
+log = logging.getLogger("taichi_driftwood")
 
 # Relative tolerance with which a clock time counts as having reached a scheduled time.
 SCHEDULE_TOLERANCE = 1e-9
@@ -29,6 +41,10 @@ NEGATIVE_DEPTH_TOLERANCE = 1e-10
 
 class SimulationAborted(RuntimeError):
     """A guard stopped the run; ``str(err)`` is one line: what, where, when."""
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C, honoured between two steps: the state is whole and can be checkpointed."""
 
 
 # ---- schedules ------------------------------------------------------------------------------------
@@ -42,11 +58,14 @@ class Schedule(Protocol):
 @dataclass
 class TimeInterval:
     """Actuates at t0, t0 + interval, t0 + 2 interval, ... (t0: the clock time when the run starts);
-    the time step is shortened so the clock lands on each of these times exactly."""
+    the time step is shortened so the clock lands on each of these times exactly. With
+    ``lands=False`` it actuates at the first step end at or after each of these times instead and
+    leaves the steps alone (checkpoints: a run with them is the same run as one without)."""
 
     interval: float
     first: float | None = None
     actuations: int = 0
+    lands: bool = True
 
     def __post_init__(self):
         if not self.interval > 0:
@@ -58,10 +77,19 @@ class TimeInterval:
             self.actuations = 0
 
     def next_time(self, sim) -> float:
+        return self._due() if self.lands else math.inf
+
+    def _due(self) -> float:
         return self.first + self.actuations * self.interval
 
+    def state_dict(self) -> dict:
+        return {"first": self.first, "actuations": self.actuations}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.first, self.actuations = state["first"], int(state["actuations"])
+
     def __call__(self, sim) -> bool:
-        if sim.clock.time < self.next_time(sim) - SCHEDULE_TOLERANCE * self.interval:
+        if sim.clock.time < self._due() - SCHEDULE_TOLERANCE * self.interval:
             return False
         self.actuations = int(math.floor((sim.clock.time - self.first) / self.interval + SCHEDULE_TOLERANCE)) + 1
         return True
@@ -106,6 +134,18 @@ class Callback:
     schedule: Schedule
     last_iteration: int | None = field(default=None, repr=False)
 
+    def state_dict(self) -> dict:
+        return {"last_iteration": -1 if self.last_iteration is None else self.last_iteration,
+                "schedule": self.schedule.state_dict() if hasattr(self.schedule, "state_dict") else {},
+                "func": self.func.state_dict() if hasattr(self.func, "state_dict") else {}}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.last_iteration = None if int(state["last_iteration"]) < 0 else int(state["last_iteration"])
+        if hasattr(self.schedule, "load_state_dict"):
+            self.schedule.load_state_dict(state["schedule"])
+        if hasattr(self.func, "load_state_dict"):
+            self.func.load_state_dict(state["func"])
+
 
 class Simulation:
     """Steps ``flow`` (and ``logs`` through ``coupling``) and calls callbacks, then output writers,
@@ -125,6 +165,8 @@ class Simulation:
         self.callbacks: dict[str, Callback] = {"guard": Callback(FlowGuard(flow), IterationInterval(guard_interval))}
         self.output_writers: dict[str, Callback] = {}
         self.wall_time = 0.0  # [s] spent in run()
+        self._interrupted = False
+        self.recovered_steps = 0  # steps the flow had to split to keep the Courant number below its limit
 
     def add_callback(self, name: str, func, schedule: Schedule) -> None:
         self.callbacks[name] = Callback(func, schedule)
@@ -156,8 +198,13 @@ class Simulation:
             dt = 0.5 * remaining
         try:
             (self.coupling if self.coupling is not None else self.flow).step(dt)
-        except (CourantError, FloatingPointError) as err:
+        except (CourantError, FloatingPointError, CapacityError) as err:
             raise SimulationAborted(f"t = {self.clock.time:.6g} s, iteration {self.clock.iteration}: {err}") from None
+        split = getattr(self.flow, "split_last", 1)
+        if split > 1:
+            self.recovered_steps += 1
+            log.warning("t = %.6g s, iteration %d: the Courant number exceeded the limit within the step of %.3g s; "
+                        "the flow redid it in %d steps (recovered)", self.clock.time, self.clock.iteration, dt, split)
         self.clock.iteration += 1
         self.clock.last_dt = dt
         self.clock.time = target if landing else self.clock.time + dt
@@ -172,19 +219,73 @@ class Simulation:
             c.schedule.initialize(self)
             if hasattr(c.func, "initialize"):
                 c.func.initialize(self)
+        self._interrupted = False
+        previous_handler = self._catch_interrupts()
         try:
             self._actuate()
             while self.clock.time < self.stop_time:
                 self.time_step()
                 self._actuate()
+                if self._interrupted:
+                    raise RunInterrupted(f"interrupted at t = {self.clock.time:.6g} s, iteration {self.clock.iteration}")
         finally:
+            if previous_handler is not None:
+                signal.signal(signal.SIGINT, previous_handler)
             self.wall_time += wallclock.perf_counter() - start
             for c in self._all():
                 if hasattr(c.func, "finalize"):
                     c.func.finalize(self)
 
+    def _catch_interrupts(self):
+        """The first Ctrl-C sets a flag read after the step in progress; the second interrupts at once.
+        Returns the handler to put back (None off the main thread, where signals cannot be caught)."""
+        if threading.current_thread() is not threading.main_thread():
+            return None
+
+        def on_sigint(signum, frame):
+            if self._interrupted:
+                raise KeyboardInterrupt
+            self._interrupted = True
+        return signal.signal(signal.SIGINT, on_sigint)
+
+    # ---- checkpoint state ---------------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        """Everything that evolves: clock, schedules and callbacks, and each model's state."""
+        state = {"clock": {"time": self.clock.time, "iteration": self.clock.iteration, "last_dt": self.clock.last_dt},
+                 "callbacks": {k: c.state_dict() for k, c in self.callbacks.items()},
+                 "output_writers": {k: c.state_dict() for k, c in self.output_writers.items()}}
+        for name in ("flow", "logs", "coupling"):
+            model = getattr(self, name)
+            if model is not None:
+                state[name] = model.state_dict()
+        return state
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` into a simulation built from the same scene, with the same
+        stateful callbacks and writers (others, like a progress bar, may come and go: they start afresh)."""
+        for group in ("callbacks", "output_writers"):
+            mine = getattr(self, group)
+            for name, saved in state[group].items():
+                if name not in mine and not saved["func"]:
+                    continue
+                if name not in mine:
+                    raise ValueError(f"checkpoint: the simulation has no {group[:-1].replace('_', ' ')} {name!r} "
+                                     f"(it has {sorted(mine)})")
+                mine[name].load_state_dict(saved)
+        for name in ("flow", "logs", "coupling"):
+            model = getattr(self, name)
+            if (model is None) != (name not in state):
+                raise ValueError(f"checkpoint: {name} {'missing' if model is not None else 'not in this simulation'}")
+            if model is not None:
+                model.load_state_dict(state[name])
+        clock = state["clock"]
+        self.clock = Clock(time=float(clock["time"]), iteration=int(clock["iteration"]), last_dt=float(clock["last_dt"]))
+
     def _all(self) -> list[Callback]:
-        return list(self.callbacks.values()) + list(self.output_writers.values())
+        """Callbacks, then writers; writers marked ``runs_last`` (the checkpoint) after all others."""
+        writers = list(self.output_writers.values())
+        ordered = [c for c in writers if not getattr(c.func, "runs_last", False)]
+        return list(self.callbacks.values()) + ordered + [c for c in writers if c not in ordered]
 
     def _actuate(self) -> None:
         for c in self._all():  # callbacks first: the guard stops a bad state before it is written
@@ -299,4 +400,4 @@ def boundary_flux_totals(flow) -> dict[str, float]:
 
 
 __all__ = ["Simulation", "Clock", "Callback", "TimeInterval", "IterationInterval", "FlowGuard", "ProgressBar",
-           "SimulationAborted", "boundary_flux_totals"]
+           "SimulationAborted", "RunInterrupted", "boundary_flux_totals"]

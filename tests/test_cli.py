@@ -88,3 +88,45 @@ def test_sigkill_mid_run_leaves_a_file_with_every_snapshot_written(tmp_path):
     assert np.all(np.isfinite(snaps["h"])) and np.all(snaps["h"][:, :, :] > 0)
     with h5py.File(tmp_path / f"{SCENE}.h5", "r") as f:
         assert f["run_status"][0] == STATUS["running"]  # killed: never marked finished
+
+
+def test_ctrl_c_writes_a_checkpoint_and_restart_gives_the_uninterrupted_result(tmp_path):
+    """Ctrl-C: the step in progress finishes, a checkpoint is written, exit 130; ``run --restart``
+    then finishes the run, and the result file is bitwise the one of a run never interrupted."""
+    from test_checkpoint import SCENE as RIVER
+    scene_file = tmp_path / "river.toml"
+    scene_file.write_text(RIVER.replace("duration = 14.0", "duration = 120.0"))
+    name = "restart_river"
+    whole = cli("run", str(scene_file), "--out", str(tmp_path / "whole"), "--quiet", "--threads", "2")
+    assert whole.returncode == 0, whole.stderr
+
+    out = tmp_path / "stopped"
+    proc = popen("run", str(scene_file), "--out", str(out), "--quiet", "--threads", "2")
+    xdmf, seen, deadline = out / f"{name}.xdmf", 0, time.monotonic() + 240
+    while seen < 4 and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+        if xdmf.is_file():
+            seen = len(re.findall(r'<Grid Name="snapshot_', xdmf.read_text()))
+    proc.send_signal(signal.SIGINT)
+    stderr = proc.communicate(timeout=120)[1].decode()
+    assert proc.returncode == 130, stderr
+    checkpoint = out / f"{name}.checkpoint.h5"
+    assert f"add --restart {checkpoint}" in stderr and "Traceback" not in stderr
+    with h5py.File(out / f"{name}.h5", "r") as f:
+        assert f["run_status"][0] == STATUS["interrupted"]
+        stopped_at = f["snapshots/time"][-1]
+    assert stopped_at < 120.0
+
+    resumed = cli("run", str(scene_file), "--out", str(out), "--quiet", "--threads", "2", "--restart", str(checkpoint))
+    assert resumed.returncode == 0, resumed.stderr
+    series = []
+    for path in (tmp_path / "whole" / f"{name}.h5", out / f"{name}.h5"):
+        with h5py.File(path, "r") as f:
+            found = {}
+            f.visititems(lambda key, obj: found.__setitem__(key, obj[()]) if isinstance(obj, h5py.Dataset) else None)
+            series.append(found)
+    assert sorted(series[0]) == sorted(series[1])
+    assert [k for k in series[0] if not np.array_equal(series[0][k], series[1][k], equal_nan=True)] == []
+
+    other = cli("run", SCENE, "--out", str(out), "--restart", str(checkpoint))
+    assert other.returncode == 2 and other.stderr.count("\n") == 1 and "differs from the checkpoint's" in other.stderr

@@ -94,6 +94,15 @@ class AccumulationTracker:
                     frontier.append(other)
         return self.caught_by.copy()
 
+    def state_dict(self) -> dict:
+        return {"still_since": self.still_since.copy(), "caught_by": self.caught_by.copy(),
+                "released": self.released.copy()}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.still_since = np.array(state["still_since"], dtype=np.float64)
+        self.caught_by = np.array(state["caught_by"], dtype=np.int32)
+        self.released = np.array(state["released"], dtype=bool)
+
     def counts(self) -> np.ndarray:
         """Logs caught at each catcher."""
         return np.bincount(self.caught_by[self.caught_by >= 0], minlength=len(self.catchers))

@@ -6,7 +6,7 @@ the time series the demo's figures and the HDF5 log writer use.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 
@@ -39,13 +39,24 @@ class LogMonitor:
         self.history = LogHistory()
         self.latest: dict | None = None
 
+    def state_dict(self) -> dict:
+        """The history and the accumulation bookkeeping (the log state itself is the LogSystem's)."""
+        return {"history": {k: np.asarray(v) for k, v in asdict(self.history).items()},
+                "tracker": self.tracker.state_dict()}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.history = LogHistory(**{f.name: list(state["history"][f.name]) for f in fields(LogHistory)})
+        self.tracker.load_state_dict(state["tracker"])
+
     def __call__(self, sim) -> None:
         released = np.full(self.logs.n_logs, self.coupling.released)
         state = self.logs.log_state()
         speed = np.linalg.norm(state["velocity"], axis=1)
-        caught = self.tracker.update(sim.clock.time, speed, released, self.logs.element_positions(),
-                                     self.element_radius, self.element_log)
-        overlap = float(self.logs.max_overlap())
+        positions = self.logs.element_positions()
+        caught = self.tracker.update(sim.clock.time, speed, released, positions, self.element_radius, self.element_log)
+        peaks = self.logs.overlap_peak.to_numpy()[: self.logs.n_elements]
+        worst = int(np.argmax(peaks))
+        overlap = float(peaks[worst])
         self.logs.reset_max_overlap()
         h = self.history
         h.time.append(sim.clock.time)
@@ -60,4 +71,5 @@ class LogMonitor:
         h.logs_past_end.append(int((np.bincount(self.element_log[past], minlength=self.logs.n_logs)
                                     == self.elements_per_log).sum()))
         self.latest = dict(state, speed=speed, released=released, caught_by=caught, caught=caught >= 0,
-                           length=self.length, diameter=self.diameter)
+                           length=self.length, diameter=self.diameter, overlap_element=worst,
+                           overlap_position=positions[worst])

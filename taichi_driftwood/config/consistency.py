@@ -112,6 +112,8 @@ def _check_logs(scene, geo) -> None:
         raise SceneError("logs.count", logs.count,
                          f"the logs cover {plan / region:.0%} of the release region ({region:.4g} m2); allowed at most "
                          f"{RELEASE_PACKING_LIMIT:.0%}: enlarge logs.release or release fewer logs")
+    _check_release_placement(scene, grid)
+    _check_dem_step(scene)
     if scene.initial.kind == "dry" and rel.start == 0 and logs.count:
         raise SceneError("logs.release.start", rel.start,
                          "the channel starts dry (initial.kind = 'dry'): release the logs after the water arrives")
@@ -124,3 +126,33 @@ def _check_logs(scene, geo) -> None:
             raise SceneError("logs.release", None, f"{int(dry.sum())} cells of the release region are dry or shallower "
                                                    f"than the log diameter at t = 0 (initial.level = "
                                                    f"{scene.initial.level:g} m)")
+
+
+def _check_release_placement(scene, grid) -> None:
+    """The seeded release places every log clear of the others and of the banks (the packing check
+    above is necessary, not sufficient): place them now, with NumPy, rather than after compiling."""
+    from ..build_logs import release_pose
+    from ..release import ReleaseError
+    try:
+        release_pose(scene, grid)
+    except ReleaseError as err:
+        raise SceneError("logs.release", None, str(err).removeprefix("logs.release: ")) from None
+
+
+def _check_dem_step(scene) -> None:
+    """dem.dt within the stable bound of the contact law for the lightest element (logs/params.py)."""
+    import dataclasses
+
+    from ..build_logs import dem_params, log_shapes
+    from ..logs.params import DemParams, stable_dt
+    friction = DemParams.bed_slip_speed / (DemParams.mu_bed * DemParams.g)  # the bed friction's own bound
+    if scene.dem.dt > friction:
+        raise SceneError("dem.dt", scene.dem.dt, f"above the stable step {friction:.3g} s of the bed friction "
+                                                 f"(regularised below {DemParams.bed_slip_speed:g} m/s); allowed "
+                                                 f"dem.dt <= {friction:.3g} s")
+    params = dem_params(dataclasses.replace(scene, dem=dataclasses.replace(scene.dem, dt=min(scene.dem.dt, friction))))
+    bound = stable_dt(params, list(set(log_shapes(scene))))
+    if scene.dem.dt > bound:
+        raise SceneError("dem.dt", scene.dem.dt, f"above the stable step {bound:.3g} s of the contact law (dem.k_n, "
+                                                 f"k_s, eta_n, eta_s and the lightest element); allowed dem.dt <= "
+                                                 f"{bound:.3g} s, or softer contacts")

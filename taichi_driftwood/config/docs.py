@@ -1,4 +1,5 @@
-"""The key reference of docs/scenes.md, generated from the keys' own metadata (one description per key).
+"""The key reference of docs/scenes.md, generated from the keys' own metadata (one description per key)
+and, under [numerics], the table of the presets generated from PRESETS.
 
 ``python -m taichi_driftwood.config.docs`` rewrites the part of docs/scenes.md between the markers;
 a test fails when it is stale.
@@ -12,6 +13,7 @@ import typing
 from pathlib import Path
 
 from .errors import fmt
+from .presets import PRESET_DOCS, PRESETS, Diameters
 from .scene import Scene
 from .spec import MISSING, REQUIRED, range_text, section_keys
 
@@ -79,6 +81,49 @@ def _table(cls, title: str) -> list[str]:
     return lines
 
 
+PRESET_EXAMPLE_WIDTH = 50.0  # [m] channel width of the shipped bend, to show the cells a preset gives
+
+
+def _preset_value(value) -> str:
+    if isinstance(value, Diameters):
+        return str(value)
+    if isinstance(value, float):
+        return f"{value:g}"
+    return f"`{fmt(value)}`" if isinstance(value, str) else str(value)
+
+
+def preset_markdown() -> list[str]:
+    """The table of the presets (one column each), generated from PRESETS, and what each is for."""
+    names = list(PRESETS)
+    knobs = []
+    for preset in PRESETS.values():
+        for section, values in preset.items():
+            knobs += [(section, k) for k in values if (section, k) not in knobs]
+    lines = ["#### Presets (`[numerics] preset`)", "",
+             "Each preset sets every key below, laid under the scene: a key written in the scene wins. "
+             "`logs` keys apply only to a scene with logs, `grid.aspect` only where the scene gives no `grid.ds`, "
+             "`grid` keys not to `grid.kind = \"file\"`. `d` is `logs.diameter`.", "",
+             "| key | " + " | ".join(f"`{n}`" for n in names) + " |",
+             "| --- | " + " | ".join("---" for _ in names) + " |"]
+    for section, k in knobs:
+        cells = [_preset_value(PRESETS[n].get(section, {}).get(k, "—")) if k in PRESETS[n].get(section, {}) else "—"
+                 for n in names]
+        lines.append(f"| `{section}.{k}` | " + " | ".join(cells) + " |")
+    cells = []
+    for n in names:
+        grid = PRESETS[n].get("grid", {})
+        if "nj" in grid and "aspect" in grid:
+            across = PRESET_EXAMPLE_WIDTH / grid["nj"]
+            cells.append(f"{grid['aspect'] * across:.3g} m x {across:.3g} m")
+        else:
+            cells.append("—")
+    lines += [f"| cells on a {PRESET_EXAMPLE_WIDTH:g} m wide channel (along x across) | " + " | ".join(cells) + " |",
+              ""]
+    lines += [f"- `{n}`: {PRESET_DOCS[n]}" for n in names]
+    lines.append("")
+    return lines
+
+
 def reference_markdown() -> str:
     lines = [BEGIN, ""]
     hints = typing.get_type_hints(Scene)
@@ -87,6 +132,8 @@ def reference_markdown() -> str:
         sub = tp if dataclasses.is_dataclass(tp) else next(a for a in typing.get_args(tp) if dataclasses.is_dataclass(a))
         array = typing.get_origin(tp) is tuple
         lines += _table(sub, f"[[{f.name}]]" if array else f"[{f.name}]")
+        if f.name == "numerics":
+            lines += preset_markdown()
     lines.append(END)
     return "\n".join(lines)
 

@@ -26,19 +26,32 @@ class Geometry:
     manning: np.ndarray  # (ni, nj) Manning n [s/m^(1/3)]
 
 
+def cell_length(cfg: GridConfig) -> float:
+    """ds [m]: the scene's, or aspect x width / nj (GridConfig.check fills ds in; this also serves a
+    GridConfig built in Python without validation)."""
+    if cfg.ds is not None:
+        return cfg.ds
+    if cfg.aspect is None or cfg.nj is None or cfg.width is None:
+        raise SceneError("grid.ds", None, "required: give grid.ds, or grid.aspect with grid.width and grid.nj")
+    return cfg.aspect * cfg.width / cfg.nj
+
+
 def make_grid(cfg: GridConfig) -> Grid:
     """The grid a [grid] section describes; a GridError becomes a SceneError on [grid]."""
     try:
+        if cfg.kind == "file":
+            return read_grid(cfg.file)
+        ds = cell_length(cfg)
         if cfg.kind == "straight":
-            ni = max(1, int(round(cfg.length / cfg.ds)))
+            ni = max(1, int(round(cfg.length / ds)))
             return straight(cfg.length, cfg.width, ni, cfg.nj, angle_deg=cfg.heading_deg)
         if cfg.kind == "bend":
-            return bend(cfg.upstream_length, cfg.radius, cfg.angle_deg, cfg.downstream_length, cfg.width, cfg.ds, cfg.nj)
+            return bend(cfg.upstream_length, cfg.radius, cfg.angle_deg, cfg.downstream_length, cfg.width, ds, cfg.nj)
         if cfg.kind == "sine_meander":
-            return sine_meander(cfg.wavelength, cfg.max_angle_deg, cfg.n_bends, cfg.width, cfg.ds, cfg.nj)
+            return sine_meander(cfg.wavelength, cfg.max_angle_deg, cfg.n_bends, cfg.width, ds, cfg.nj)
         if cfg.kind == "centreline":
-            return from_centreline(np.asarray(cfg.points), cfg.width, cfg.ds, cfg.nj)
-        return read_grid(cfg.file)
+            return from_centreline(np.asarray(cfg.points), cfg.width, ds, cfg.nj)
+        raise SceneError("grid.kind", cfg.kind, f"allowed values {', '.join(GridConfig.KINDS)}")
     except GridError as err:
         raise SceneError(f"grid.{'file' if cfg.kind == 'file' else 'kind'}",
                          cfg.file if cfg.kind == "file" else cfg.kind, str(err).replace("\n", " ")) from None

@@ -172,4 +172,5 @@ def _resolve_intervals(scene: Scene) -> OutputConfig:
     out, duration = scene.output, scene.run.duration
     snap = out.snapshot_interval if out.snapshot_interval is not None else duration / 10.0
     diag = out.diagnostics_interval if out.diagnostics_interval is not None else snap
-    return dataclasses.replace(out, snapshot_interval=snap, diagnostics_interval=diag)
+    checkpoint = out.checkpoint_interval if out.checkpoint_interval is not None else snap
+    return dataclasses.replace(out, snapshot_interval=snap, diagnostics_interval=diag, checkpoint_interval=checkpoint)

@@ -35,8 +35,9 @@ class SceneInfo:
 
 @dataclass(frozen=True, kw_only=True)
 class NumericsConfig:
-    preset: str = key("balanced", doc="named set of numerical defaults (issue 6); keys written in the scene win",
-                      choices=tuple(PRESETS))
+    preset: str = key("balanced", doc="named set of numerical choices (grid spacing, flow order and Courant number, "
+                                      "DEM step, substeps and contact law, element spacing, precision; table below), "
+                                      "laid under the scene: keys written in the scene win", choices=tuple(PRESETS))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -49,19 +50,24 @@ class RuntimeConfig:
 @dataclass(frozen=True, kw_only=True)
 class GridConfig:
     KINDS: ClassVar = {
-        "straight": {"length": REQUIRED, "width": REQUIRED, "ds": REQUIRED, "nj": REQUIRED, "heading_deg": 0.0},
+        "straight": {"length": REQUIRED, "width": REQUIRED, "ds": None, "aspect": None, "nj": REQUIRED,
+                     "heading_deg": 0.0},
         "bend": {"upstream_length": REQUIRED, "radius": REQUIRED, "angle_deg": REQUIRED,
-                 "downstream_length": REQUIRED, "width": REQUIRED, "ds": REQUIRED, "nj": REQUIRED},
+                 "downstream_length": REQUIRED, "width": REQUIRED, "ds": None, "aspect": None, "nj": REQUIRED},
         "sine_meander": {"wavelength": REQUIRED, "max_angle_deg": REQUIRED, "n_bends": REQUIRED,
-                         "width": REQUIRED, "ds": REQUIRED, "nj": REQUIRED},
-        "centreline": {"points": REQUIRED, "width": REQUIRED, "ds": REQUIRED, "nj": REQUIRED},
+                         "width": REQUIRED, "ds": None, "aspect": None, "nj": REQUIRED},
+        "centreline": {"points": REQUIRED, "width": REQUIRED, "ds": None, "aspect": None, "nj": REQUIRED},
         "file": {"file": REQUIRED},
     }
     kind: str = key(doc="grid generator", choices=tuple(KINDS))
     width: float | None = key(None, doc="channel width", unit="m", gt=0, le=1e5)
-    ds: float | None = key(None, doc="cell length along the channel (the cell count is reach length / ds, rounded)",
-                           unit="m", gt=0, le=1e4)
-    nj: int | None = key(None, doc="number of cells across the channel", ge=1, le=10000)
+    ds: float | None = key(None, doc="cell length along the channel (the cell count is reach length / ds, rounded); "
+                                     "absent: aspect x width / nj", unit="m", gt=0, le=1e4)
+    aspect: float | None = key(None, doc="cell length along / cell width across, ds / (width / nj): the scale-free "
+                                         "spacing a preset sets; used only where ds is not given (the validated "
+                                         "scene holds both)", gt=0, le=1e3)
+    nj: int | None = key(None, doc="number of cells across the channel (the preset gives it where the scene does not)",
+                         ge=1, le=10000)
     length: float | None = key(None, doc="straight: reach length", unit="m", gt=0, le=1e6)
     heading_deg: float | None = key(None, doc="straight: direction of the channel from +x, anticlockwise",
                                     unit="deg", ge=-360, le=360)
@@ -86,6 +92,27 @@ class GridConfig:
                              f"must exceed grid.width/2 = {0.5 * self.width:g} m or the inner-bank cells invert")
         if self.kind == "bend" and self.angle_deg == 0:
             raise SceneError(join(path, "angle_deg"), self.angle_deg, "a bend must turn; use kind = 'straight'")
+        if self.kind != "file":
+            return self._with_cell_length(path)
+
+    ASPECT_TOLERANCE: ClassVar = 1e-9  # relative: ds and aspect given together must agree to round-off
+
+    def _with_cell_length(self, path):
+        """ds and aspect both filled in: the one not given derived from the other (ds = aspect width / nj)."""
+        from dataclasses import replace
+        cell_width = self.width / self.nj
+        if self.ds is None and self.aspect is None:
+            raise SceneError(join(path, "ds"), None, f"required when {join(path, 'kind')} = {self.kind!r}: give "
+                                                     f"grid.ds, or grid.aspect (cell length / cell width across)")
+        if self.ds is None:
+            return replace(self, ds=self.aspect * cell_width)
+        aspect = self.ds / cell_width
+        if self.aspect is None:
+            return replace(self, aspect=aspect)
+        if abs(self.aspect - aspect) > self.ASPECT_TOLERANCE * aspect:
+            raise SceneError(join(path, "aspect"), self.aspect,
+                             f"disagrees with grid.ds = {self.ds:g} m (ds / (width / nj) = {aspect:.6g}); give one of them")
+        return self
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -132,6 +159,9 @@ class FlowConfig:
                        choices=tuple(m.value for m in Limiter))
     h_dry: float = key(1e-6, doc="depth below which a cell counts as dry", unit="m", gt=0, le=0.1)
     turbulence: str = key("none", doc="depth-averaged Reynolds stresses", choices=tuple(m.value for m in Turbulence))
+    max_halvings: int = key(4, doc="a step whose Courant number exceeds 1 (the flow sped up within it) is redone "
+                                   "in 2, 4, ... up to 2^max_halvings steps, and the run says so; 0 = stop the run",
+                            ge=0, le=20)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -328,6 +358,9 @@ class DemConfig:
     eta_n: float = key(2.0e3, doc="normal dashpot coefficient", unit="N s/m", ge=0, le=1e12)
     eta_s: float = key(6.0e2, doc="tangential dashpot coefficient", unit="N s/m", ge=0, le=1e12)
     mu: float = key(0.5, doc="Coulomb limit of the tangential spring, |e_s| <= mu e_n", ge=0, le=10)
+    overlap_limit: float = key(1.0, doc="the run stops when two bodies overlap by more than this many element "
+                                        "diameters (the contacts have failed: a log can pass through another or "
+                                        "a trunk)", gt=0, le=100)
     substeps: int | str = key(AUTO, doc="DEM substeps per flow step: a count, or 'auto' (flow dt / dem.dt, rounded up)",
                                 allowed="'auto' or 1 <= substeps <= 100000")
 
@@ -350,8 +383,9 @@ class OutputConfig:
     fields: tuple[str, ...] = key(SNAPSHOT_FIELDS, doc="fields in each snapshot", choices=SNAPSHOT_FIELDS, min_items=1)
     diagnostics_interval: float | None = key(None, doc="time between diagnostics rows (default: snapshot_interval)",
                                              unit="s", gt=0)
-    checkpoint_interval: float = key(0.0, doc="time between checkpoints; 0 = none (checkpoints are not implemented "
-                                              "yet: only 0 is accepted)", unit="s", ge=0, le=0)
+    checkpoint_interval: float | None = key(None, doc="simulated time between checkpoints OUT/<name>.checkpoint.h5 "
+                                                      "(each replaces the last; default: snapshot_interval); 0 = none. "
+                                                      "Ctrl-C also writes one", unit="s", ge=0)
 
     def check(self, path, given):
         if len(set(self.fields)) != len(self.fields):

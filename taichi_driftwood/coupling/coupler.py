@@ -20,6 +20,7 @@ result is also reproducible bit for bit.
 import numpy as np
 import taichi as ti
 
+from ..state import field_arrays, load_field_arrays
 from .locate import ElementLocator
 
 
@@ -71,6 +72,19 @@ class FlowLogCoupler:
         self.flow.step(dt)
         self.dem_time += n_sub * self.dt_dem
         self.substeps_last = n_sub
+
+    def state_dict(self) -> dict:
+        """The coupling's own state for a checkpoint (the flow and the logs save theirs)."""
+        return {"fields": field_arrays(self), "locator": field_arrays(self.locator), "dem_time": self.dem_time,
+                "substeps_last": self.substeps_last, "lost_elements": self.lost_elements,
+                "past_end_elements": self.past_end_elements}
+
+    def load_state_dict(self, state: dict) -> None:
+        load_field_arrays(self, state["fields"], "coupling")
+        load_field_arrays(self.locator, state["locator"], "coupling.locator")
+        self.dem_time = float(state["dem_time"])
+        self.substeps_last, self.lost_elements, self.past_end_elements = (
+            int(state[k]) for k in ("substeps_last", "lost_elements", "past_end_elements"))
 
     # ---------------------------------------------------------------- flow -> logs
     def sample_flow_at_elements(self) -> None:

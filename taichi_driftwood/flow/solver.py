@@ -23,6 +23,7 @@ import numpy as np
 import taichi as ti
 
 from ..grid import Grid
+from ..state import field_arrays, load_field_arrays
 from .boundaries import SIDES, BoundaryKind, BoundarySpec, complete, conveyance, critical_depth
 from .diagnostics import DIAG_CLIPPED, DIAG_COURANT, DIAG_SIDE_FLUX, DIAG_SIZE, VolumeLedger
 from .params import FlowDrag, FlowParams, Order, Turbulence
@@ -124,6 +125,7 @@ class FlowSolver:
         self.log_force = ti.Vector.field(2, float, shape)  # force of the logs on the water [N/m2]
         self.time = 0.0  # [s]
         self.max_courant = 0.0  # of the last step
+        self.split_last = 1  # steps the last step(dt) took: > 1 when it was split to recover
         self.ledger = VolumeLedger()
 
         # --- work space ----------------------------------------------------------------------------
@@ -185,6 +187,17 @@ class FlowSolver:
         if "ledger" in state:
             self.ledger = VolumeLedger.from_dict(state["ledger"])
 
+    def state_dict(self) -> dict:
+        """The whole solver state for a checkpoint: every field (bit for bit), the clock and the ledger."""
+        return {"fields": field_arrays(self), "time": self.time, "max_courant": self.max_courant,
+                "ledger": self.ledger.as_dict()}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` into a solver built from the same scene."""
+        load_field_arrays(self, state["fields"], "flow")
+        self.time, self.max_courant = float(state["time"]), float(state["max_courant"])
+        self.ledger = VolumeLedger.from_dict(state["ledger"])
+
     def stable_dt(self) -> float:
         """CFL time step [s] for the current state: params.courant / max rate (at most params.dt_max)."""
         self._measure_max_rate(self._discharges(self.time))
@@ -194,10 +207,49 @@ class FlowSolver:
         return min(self.params.dt_max, self.params.courant / rate) if rate > 0 else self.params.dt_max
 
     def step(self, dt: float) -> None:
-        """Advance by dt [s]: transport (Euler or SSP-RK2), then sources. Raises CourantError (state
-        restored) if the Courant number of any stage exceeds params.courant_limit."""
+        """Advance by dt [s]: transport (Euler or SSP-RK2), then sources. If the Courant number of any
+        stage exceeds params.courant_limit, the state of the start of the step is restored and, with
+        params.max_halvings > 0, the step is retried as two halves, each halved again where it still
+        exceeds the limit (the recovery: ``split_last`` says into how many steps; the log force, a
+        force density, gives the same impulse). Raises CourantError (state restored) when even steps
+        of dt / 2^max_halvings exceed it, or at once with max_halvings = 0."""
         if not dt > 0:
             raise ValueError(f"step: dt = {dt} must be > 0 s")
+        start_time = self.time
+        try:
+            self._advance(dt)
+            self.split_last = 1
+            return
+        except CourantError:
+            if self.params.max_halvings == 0:
+                raise
+        start = (self.h.to_numpy(), self.hu.to_numpy(), self.hv.to_numpy(), self.ledger.as_dict(), self.max_courant)
+        try:
+            pieces = self._advance_split(0.5 * dt, self.params.max_halvings - 1)
+        except CourantError:
+            self.set_conserved(*start[:3], start_time)
+            self.ledger, self.max_courant = VolumeLedger.from_dict(start[3]), start[4]
+            raise CourantError(f"step(dt={dt:g} s) at t={start_time:g} s: the Courant number exceeds courant_limit "
+                               f"{self.params.courant_limit:g} even in steps of dt/{2 ** self.params.max_halvings}; "
+                               f"state restored") from None
+        self.time = start_time + dt
+        self.split_last = pieces
+
+    def _advance_split(self, dt: float, halvings: int) -> int:
+        """Two steps of dt (each split again while halvings remain); returns the steps taken."""
+        taken = 0
+        for _ in range(2):
+            try:
+                self._advance(dt)
+                taken += 1
+            except CourantError:
+                if halvings == 0:
+                    raise
+                taken += self._advance_split(0.5 * dt, halvings - 1)
+        return taken
+
+    def _advance(self, dt: float) -> None:
+        """One step of dt: raises CourantError (state of its start restored) above the limit."""
         if self.params.order is Order.FIRST:
             self._stage(dt, dt, self._discharges(self.time), 1, 1)
         else:

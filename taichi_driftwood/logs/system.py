@@ -19,6 +19,7 @@ import numpy as np
 import taichi as ti
 
 from .. import runtime
+from ..state import field_arrays, load_field_arrays
 from .contacts import contact_force_on_element, element_drag, pair_relative_velocity, spring_dashpot
 from .grounding import bed_friction, bed_normal_force, draft_fraction, frontal_wet_fraction, wet_frontal_fraction
 from .neighbours import NEIGHBOUR_CELLS, CellHash, bucket_of
@@ -31,6 +32,10 @@ HISTORY_SLOTS = 2          # contact histories are double-buffered: read one par
 DEEP_WATER = math.inf      # flow depth [m] before the coupling sets one: every element floats
 BUCKET_BASE = 8            # auto bucket capacity: BUCKET_BASE (1 + (cell / smallest diameter)^2)
 NEIGHBOUR_BASE = 8         # auto neighbour capacity: NEIGHBOUR_BASE (listing distance / smallest diameter)^2
+
+
+class CapacityError(RuntimeError):
+    """A neighbour, contact or bucket capacity was exceeded in a step: its results are incomplete."""
 
 
 @ti.data_oriented
@@ -474,14 +479,26 @@ class LogSystem:
         diagnostics = self._diagnostics().astype(int)
         dropped_contacts, dropped_bins, dropped_neighbours = diagnostics[0], diagnostics[1], diagnostics[5]
         if dropped_contacts:
-            raise RuntimeError(f"contact capacity exceeded: {dropped_contacts} contacts beyond it; raise "
+            raise CapacityError(f"contact capacity exceeded: {dropped_contacts} contacts beyond it; raise "
                                f"DemParams.contact_capacity (now {self.params.contact_capacity})")
         if dropped_neighbours:
-            raise RuntimeError(f"neighbour capacity exceeded: {dropped_neighbours} neighbours not listed; raise "
+            raise CapacityError(f"neighbour capacity exceeded: {dropped_neighbours} neighbours not listed; raise "
                                f"DemParams.neighbour_capacity (now {self.neighbour_capacity})")
         if dropped_bins:
-            raise RuntimeError(f"hash bucket capacity exceeded: {dropped_bins} elements not binned; raise "
+            raise CapacityError(f"hash bucket capacity exceeded: {dropped_bins} elements not binned; raise "
                                f"DemParams.bucket_capacity (now {self.hash.capacity})")
+
+    def state_dict(self) -> dict:
+        """The whole DEM state for a checkpoint, bit for bit: log and element state, contact springs,
+        neighbour lists and their hash (a restored run relists exactly when the saved one would)."""
+        return {"fields": field_arrays(self), "hash": field_arrays(self.hash),
+                "obstacles": field_arrays(self.obstacles), "steps": self.steps}
+
+    def load_state_dict(self, state: dict) -> None:
+        load_field_arrays(self, state["fields"], "logs")
+        load_field_arrays(self.hash, state["hash"], "logs.hash")
+        load_field_arrays(self.obstacles, state["obstacles"], "logs.obstacles")
+        self.steps = int(state["steps"])
 
     def set_log_state(self, centroid, angle, velocity, omega):
         """Set every log's state (arrays (n,2), (n,), (n,2), (n,)); contact springs are forgotten."""

@@ -56,6 +56,9 @@ def check_writable(path: str | Path, overwrite: bool) -> None:
 
 
 def _growing(group, name, shape, dtype, unit, meaning):
+    """A chunked series that grows along its first axis (the one already in ``group`` when resuming)."""
+    if name in group:
+        return group[name]
     ds = group.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype,
                               chunks=(1, *shape) if shape else (256,))
     ds.attrs["unit"], ds.attrs["meaning"] = unit, meaning
@@ -70,16 +73,25 @@ def _append(ds, value) -> None:
 
 class HDF5Result:
     """An open result file. :meth:`snapshot_writer` and :meth:`diagnostics_writer` give the two
-    callables to put on the Simulation's schedules; :meth:`close` marks the run's final status."""
+    callables to put on the Simulation's schedules; :meth:`close` marks the run's final status.
+
+    ``resume=True`` opens an existing result of the same scene to continue it after a restart: the
+    checkpoint's :meth:`load_state_dict` then cuts every series back to the rows it had when the
+    checkpoint was written (rows written after it, before a crash, are written again identically).
+    """
 
     def __init__(self, path: str | Path, geometry, scene=None, fields=SNAPSHOT_FIELDS, overwrite: bool = False,
-                 dtype=np.float64, xdmf: bool = True, attrs: dict | None = None):
+                 dtype=np.float64, xdmf: bool = True, attrs: dict | None = None, resume: bool = False):
         self.path = Path(path)
-        check_writable(self.path, overwrite)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
         self.fields = tuple(fields)
         self.geometry = geometry
         self._volume0 = None
+        self.xdmf_path = self.path.with_suffix(".xdmf") if xdmf else None
+        if resume:
+            self._reopen(scene)
+            return
+        check_writable(self.path, overwrite)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
         grid = geometry.grid
         self.file = h5py.File(self.path, "w")
         f = self.file
@@ -115,7 +127,38 @@ class HDF5Result:
         status = f.create_dataset("run_status", data=np.array([STATUS["running"]], dtype=np.int8))
         status.attrs["meaning"] = ", ".join(f"{v} = {k}" for k, v in STATUS.items())
         f.flush()
-        self.xdmf_path = self.path.with_suffix(".xdmf") if xdmf else None
+        self._write_xdmf()
+
+    def _reopen(self, scene) -> None:
+        open_result(self.path).close()  # exists, and of this schema version
+        self.file = h5py.File(self.path, "r+")
+        name = self.file.attrs.get("scene_name")
+        if scene is not None and name != scene.name:
+            self.file.close()
+            raise ValueError(f"result file {str(self.path)!r} holds scene {name!r}, not {scene.name!r}")
+        self.file["run_status"][0] = STATUS["running"]
+        self.file.flush()
+
+    # ---- checkpoint ---------------------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        """Rows of every growing series (a restart cuts back to them) and the reference volume."""
+        rows = {}
+        self.file.visititems(lambda name, obj: rows.__setitem__(name, obj.shape[0])
+                             if isinstance(obj, h5py.Dataset) and obj.maxshape[:1] == (None,) else None)
+        return {"rows": rows, "volume0": np.nan if self._volume0 is None else self._volume0}
+
+    def load_state_dict(self, state: dict) -> None:
+        for name, n in state["rows"].items():
+            if name not in self.file:
+                raise ValueError(f"result file {str(self.path)!r} lacks {name!r}, which the checkpoint has")
+            ds = self.file[name]
+            if ds.shape[0] < n:
+                raise ValueError(f"result file {str(self.path)!r}: {name!r} has {ds.shape[0]} rows, the checkpoint "
+                                 f"was written after row {n} (not the result of this checkpoint's run)")
+            ds.resize(n, axis=0)
+        volume0 = float(state["volume0"])
+        self._volume0 = None if np.isnan(volume0) else volume0
+        self.file.flush()
         self._write_xdmf()
 
     @property
@@ -180,6 +223,12 @@ class _Writer:
 
     def __call__(self, sim) -> None:
         self._write(sim)
+
+    def state_dict(self) -> dict:
+        return self.result.state_dict()
+
+    def load_state_dict(self, state: dict) -> None:
+        self.result.load_state_dict(state)
 
     def close(self) -> None:
         self.result.close()

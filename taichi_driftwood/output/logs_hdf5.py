@@ -15,12 +15,14 @@ class LogWriter:
     def __init__(self, result, monitor, catcher_labels):
         self.result, self.monitor = result, monitor
         n = monitor.logs.n_logs
-        g = result.file.create_group("logs")
+        resuming = "logs" in result.file
+        g = result.file.require_group("logs")
         g.attrs["catchers"] = np.array(catcher_labels, dtype="S")
         g.attrs["caught_by_meaning"] = "index into the catchers attribute (pier 1 = 0, ...), -1 = not caught"
         for name, value, unit in (("length", monitor.length, "m"), ("diameter", monitor.diameter, "m")):
-            ds = g.create_dataset(name, data=value)
-            ds.attrs["unit"] = unit
+            if not resuming:
+                ds = g.create_dataset(name, data=value)
+                ds.attrs["unit"] = unit
         self.rows = {
             "centroid": _growing(g, "centroid", (n, 2), np.float64, "m", "log centroid x, y"),
             "angle": _growing(g, "angle", (n,), np.float64, "rad", "axis angle anticlockwise from +x"),

@@ -76,6 +76,38 @@ def test_stable_dt_hits_the_courant_number_and_step_refuses_more():
     assert after["time"] == before["time"]
 
 
+def test_a_step_above_the_courant_limit_is_redone_in_halves():
+    """The recovery of issue 5: a step too long for the limit is split (2, 4, ...); the result is the
+    same sequence of shorter steps taken by hand, bit for bit; too few halvings: refused, state restored."""
+    grid = straight(10.0, 1.0, 20, 2)
+    params = dict(order=2, courant=0.4, courant_limit=0.9)
+    recovering = FlowSolver(grid, 0.0, 0.03, FlowParams(**params, max_halvings=3))
+    by_hand = FlowSolver(grid, 0.0, 0.03, FlowParams(**params))
+    h0 = np.where(grid.x_cell < 5.0, 1.0, 0.2)  # a dam break: the flow speeds up within the step
+    for solver in (recovering, by_hand):
+        solver.set_state(h0, np.zeros(grid.shape), np.zeros(grid.shape))
+    dt = 5.0 * recovering.stable_dt()  # Courant about 2.0: dt / 2 still exceeds 0.9, dt / 4 does not
+    volume = recovering.volume()
+    recovering.step(dt)
+    assert recovering.split_last == 4
+    for _ in range(4):
+        by_hand.step(dt / 4)
+    for key in ("h", "hu", "hv"):
+        np.testing.assert_array_equal(recovering.get_state()[key], by_hand.get_state()[key])
+    assert recovering.time == pytest.approx(dt, rel=1e-15)
+    assert recovering.volume() == pytest.approx(volume, rel=1e-13)
+
+    short = FlowSolver(grid, 0.0, 0.03, FlowParams(**params, max_halvings=1))
+    short.set_state(h0, np.zeros(grid.shape), np.zeros(grid.shape))
+    before = short.get_state()
+    with pytest.raises(CourantError, match="even in steps of dt/2; state restored"):
+        short.step(dt)
+    after = short.get_state()
+    for key in ("h", "hu", "hv"):
+        np.testing.assert_array_equal(after[key], before[key])
+    assert after["time"] == before["time"] and after["ledger"]["total_flux"].tolist() == [0.0] * 4
+
+
 def test_checkpoint_restores_exactly():
     grid = straight(20.0, 2.0, 20, 2)
     z = sloping_bed(grid, 0.001)

@@ -1,0 +1,253 @@
+"""Extremes matrix, flow half (issue 5): Froude 0.1 to 3, depths 1 mm to 20 m, slopes 0 to 1/20, a dry
+start with a wetting front, zero discharge. Each case runs through Scene.from_dict -> build_simulation
+-> sim.run and must keep its volume to round-off (the flow's ledger), stay finite with h >= 0, keep its
+energy bounded, and match the exact answer where there is one.
+
+Cost: every FlowSolver compiles its kernels (~4 s), so each case is built once (module fixtures) and
+several checks share it; grids are 10-20 cells long and 3 across.
+"""
+
+import numpy as np
+import pytest
+
+from taichi_driftwood.build import build_simulation
+from taichi_driftwood.config import Scene
+from taichi_driftwood.simulation import SimulationAborted
+
+from extreme_cases import (G, VOLUME_TOLERANCE, Ledger, assert_sane, channel, flow_energy, froude,
+                           uniform_channel)
+
+# ---- uniform flow at Froude 0.1, 1 and 3 --------------------------------------------------------------
+
+
+def _slope_for(fr, depth, manning):
+    """Bed slope at which uniform flow of this depth has Froude number fr: Fr = h^(1/6) sqrt(S) / (n sqrt(g))."""
+    return (fr * manning * np.sqrt(G) / depth ** (1.0 / 6.0)) ** 2
+
+
+def _manning_for(fr, depth, slope):
+    return depth ** (1.0 / 6.0) * np.sqrt(slope) / (fr * np.sqrt(G))
+
+
+UNIFORM = {  # Froude number: (normal depth [m], slope, Manning n)
+    0.1: (20.0, _slope_for(0.1, 20.0, 0.03), 0.03),     # the deepest case: 20 m, S = 3.3e-5
+    1.0: (1.0, _slope_for(1.0, 1.0, 0.03), 0.03),       # critical flow, S = 8.8e-3
+    3.0: (0.5, 0.05, _manning_for(3.0, 0.5, 0.05)),     # the steepest slope 1/20, n = 0.021
+}
+
+INLET_FLOOR_REASON = (
+    "flow/solver.py inflow ghost (INFLOW_WETTING_FRACTION): the inflow ghost depth is floored at 0.5 h_c; "
+    "at Fr = 3 that floor is 0.5 * 3^(2/3) h_n = 1.04 h_n, so the water enters 4 % too deep and the inlet "
+    "cells sit up to 2.7 % off h_n (decaying over ~6 cells); docs/flow.md admits inflow only up to "
+    "Fr = 2^(3/2) = 2.83, and no scene check refuses a supercritical inflow beyond it")
+
+
+@pytest.fixture(scope="module", params=sorted(UNIFORM), ids=lambda fr: f"Fr{fr:g}")
+def uniform_run(request):
+    fr = request.param
+    depth, slope, manning = UNIFORM[fr]
+    raw, q = uniform_channel(f"uniform_fr{fr:g}", depth=depth, slope=slope, manning=manning)
+    assert froude(q, depth) == pytest.approx(fr, rel=1e-12)
+    sim = build_simulation(Scene.from_dict(raw))
+    flow = sim.flow
+    ledger = Ledger(flow)
+    ke0, _ = flow_energy(flow)
+    # three passes of the fastest wave through the 100 m reach: any boundary disturbance has crossed it
+    end = 3 * 100.0 / (q / depth + np.sqrt(G * depth))
+    kinetic = []
+    for k in range(1, 11):
+        sim.run(until=end * k / 10)
+        kinetic.append(flow_energy(flow)[0])
+    state = flow.get_state()
+    return dict(fr=fr, depth=depth, slope=slope, q=q, state=state, ke0=ke0, kinetic=np.array(kinetic),
+                volume_error=ledger.error(), clipped=flow.clipped_volume, dt=flow.stable_dt(), flow=flow)
+
+
+def test_uniform_flow_conserves_volume_and_its_energy_does_not_grow(uniform_run):
+    r = uniform_run
+    assert abs(r["volume_error"]) < VOLUME_TOLERANCE
+    assert r["clipped"] == 0.0
+    assert_sane(r["flow"])
+    # steady flow: the kinetic energy can only lose the split-friction deficit (below); it never
+    # grows above its normal-flow value (measured: it falls by at most 2e-5, 8e-3, 5e-2 at Fr 0.1, 1, 3)
+    assert r["kinetic"].max() <= r["ke0"] * (1.0 + 1e-6)
+    assert r["kinetic"].min() >= 0.9 * r["ke0"]
+
+
+def test_uniform_flow_keeps_the_normal_depth(uniform_run, request):
+    """Order 2 is exact for uniform flow on a linear bed (docs/validation.md: 0.025 % of h_n); 1e-3 is
+    the bound of tests/flow/test_validation_manning.py for max |h/h_n - 1|."""
+    r = uniform_run
+    if r["fr"] == 3.0:
+        request.applymarker(pytest.mark.xfail(reason=INLET_FLOOR_REASON, strict=True))
+    deviation = np.abs(r["state"]["h"] / r["depth"] - 1.0)
+    assert deviation.max() < 1e-3, deviation.max(axis=1)
+
+
+def test_uniform_flow_carries_its_discharge_within_the_splitting_error(uniform_run):
+    """The first SSP-RK2 stage runs without friction (sources are applied at the last stage), so the
+    faces carry the mean of the two stages' discharges and the stored cell discharge sits below the
+    inflow q by about g h S dt / 4 in steady state; bound: g h S dt / 2 (measured ratio ~0.5 of it)."""
+    r = uniform_run
+    splitting = G * r["depth"] * r["slope"] * r["dt"] / (2.0 * r["q"])
+    error = np.abs(r["state"]["hu"] / r["q"] - 1.0).max()
+    deficit = 1.0 - r["state"]["hu"].mean() / r["q"]
+    assert 0.5 * splitting < deficit < 1.5 * splitting, (deficit, splitting)  # it is this deficit
+    assert error < 2.0 * splitting, (error, splitting)  # boundary cells and the transient: twice it
+    assert np.abs(r["state"]["hv"]).max() < 1e-9 * r["q"]  # nothing turns across a straight channel
+
+
+# ---- 1 mm sheet flow on the steepest slope --------------------------------------------------------------
+
+SHEET_REASON = (
+    "flow/solver.py FlowSolver.stable_dt/step: the CFL step (7.9 s at ds = 5 m) counts only wave speeds, "
+    "but the first SSP-RK2 stage applies no friction (sources only at the last stage), so the 1 mm sheet "
+    "(u_n = 0.075 m/s) is accelerated by g S dt = 3.9 m/s in that stage; the second stage then measures "
+    "Courant 4.4 > courant_limit, step() raises CourantError and the run aborts at t = 0 "
+    "(SimulationAborted); nothing refuses the scene up front")
+
+
+@pytest.mark.xfail(reason=SHEET_REASON, strict=True, raises=SimulationAborted)
+def test_one_millimetre_sheet_flow_on_slope_one_in_twenty_keeps_its_normal_depth():
+    depth, slope, manning = 1e-3, 0.05, 0.03
+    raw, q = uniform_channel("sheet_1mm", depth=depth, slope=slope, manning=manning, length=50.0, ds=5.0)
+    sim = build_simulation(Scene.from_dict(raw))
+    ledger = Ledger(sim.flow)
+    ke0, _ = flow_energy(sim.flow)
+    sim.run(until=3 * 50.0 / (q / depth + np.sqrt(G * depth)))
+    assert_sane(sim.flow)
+    assert abs(ledger.error()) < VOLUME_TOLERANCE
+    assert flow_energy(sim.flow)[0] <= ke0 * (1.0 + 1e-6)
+    assert np.abs(sim.flow.get_state()["h"] / depth - 1.0).max() < 1e-3
+
+
+# ---- a lake 20 m deep on slope 1/20, fed by a zero discharge ---------------------------------------------
+
+LAKE_LEVEL = 20.0  # [m]
+# The bed rises downstream (slope -1/20) from -0.25 m in the inlet cell to 23.5 m in the last cell
+# (z_outlet is the bed of the last cell centre): 20.25 m deep at the inlet, whose inflow carries zero
+# discharge, and a dry beach of three cells against the outlet wall.
+LAKE = dict(length=500.0, width=10.0, ds=25.0, nj=3, slope=-0.05, z_outlet=23.5)
+
+
+@pytest.fixture(scope="module")
+def lake():
+    raw = channel("lake", **LAKE, boundary={"xi_min": {"kind": "inflow_discharge", "discharge": 0.0}},
+                  initial={"kind": "still", "level": LAKE_LEVEL})  # the other sides are walls
+    return build_simulation(Scene.from_dict(raw))
+
+
+def test_lake_twenty_metres_deep_with_a_shoreline_stays_at_rest(lake):
+    flow = lake.flow
+    flow.set_state(*_still(flow, LAKE_LEVEL))
+    ledger = Ledger(flow)
+    h0 = flow.get_state()["h"]
+    assert h0.max() > 20.0 and (h0 == 0).any()  # 20 m at the inlet, a dry beach at the outlet
+    lake.run(duration=60.0)  # 1.7 crossings of c = 14 m/s over the 400 m lake
+    state = flow.get_state()
+    wet = h0 > 0
+    assert np.abs(state["u"]).max() < 1e-12 and np.abs(state["v"]).max() < 1e-12
+    assert np.abs(state["z_s"] - LAKE_LEVEL)[wet].max() < 1e-11
+    np.testing.assert_array_equal(state["h"] == 0, ~wet)
+    assert abs(ledger.error()) < VOLUME_TOLERANCE
+    assert flow.boundary_volume_total()["xi_min"] == 0.0  # zero discharge brings no water
+
+
+def test_one_millimetre_sheet_runs_down_the_beach_into_the_lake(lake):
+    """Depths from 1 mm (the beach) to 20 m (the inlet) in one run; zero inflow and walls: no energy
+    enters, so the mechanical energy of the water can only fall (friction, numerical dissipation)."""
+    flow = lake.flow
+    h, u, v = _still(flow, LAKE_LEVEL)
+    beach = h == 0
+    h = np.where(beach, 1e-3, h)
+    flow.set_state(h, u, v)
+    ledger = Ledger(flow)
+    _, e0 = flow_energy(flow)
+    energies = []
+    for _ in range(10):
+        lake.run(duration=20.0)
+        assert_sane(flow)
+        energies.append(flow_energy(flow)[1])
+    state = flow.get_state()
+    assert abs(ledger.error()) < VOLUME_TOLERANCE and flow.clipped_volume == 0.0
+    assert max(energies) <= e0 and np.all(np.diff(energies) <= 0.0), (e0, energies)
+    assert state["h"][-1].max() < 1e-3  # the top of the beach drains
+    assert np.hypot(state["u"], state["v"])[beach].max() < 1.0  # a sheet flow, no runaway speed
+
+
+DRY_INFLOW_REASON = (
+    "flow/solver.py FlowSolver._ghost (INFLOW_DISCHARGE): with Q = 0 the strip discharge q_j is 0 and a dry "
+    "inlet cell gives the ghost depth h = max(0, 0.5 h_c(0)) = 0, so its velocity q_j / h is 0/0 = NaN; the "
+    "NaN enters the inlet cell in the first step and the guard aborts the run (any dry start, or dry inlet, "
+    "under a zero discharge or a hydrograph starting at Q = 0)")
+
+
+@pytest.mark.xfail(reason=DRY_INFLOW_REASON, strict=True, raises=SimulationAborted)
+def test_dry_channel_with_zero_discharge_stays_dry(lake):
+    flow = lake.flow
+    flow.set_state(*_still(flow, -100.0))  # every cell dry, the zero-discharge inflow included
+    ledger = Ledger(flow)
+    lake.run(duration=50.0)
+    state = flow.get_state()
+    assert np.all(state["h"] == 0.0) and np.all(state["hu"] == 0.0) and np.all(state["hv"] == 0.0)
+    assert flow.volume() == 0.0 and ledger.error() == 0.0
+
+
+def _still(flow, level):
+    z = flow.z_bed.to_numpy()
+    h = np.maximum(0.0, level - z)
+    return h, np.zeros_like(h), np.zeros_like(h)
+
+
+# ---- slope 0, dry start: a wetting front fills the basin, then the inflow stops -------------------------
+
+FILL_Q, FILL_STOP = 5.0, 40.0  # [m3/s] until t = 40 s, falling to 0 at 41 s (zero discharge after)
+
+
+def test_flat_dry_basin_fills_behind_a_wetting_front_then_rests_with_zero_discharge():
+    raw = channel("fill", length=100.0, width=10.0, ds=5.0, nj=3, slope=0.0,
+                  boundary={"xi_min": {"kind": "inflow_discharge",
+                                       "hydrograph": [[0.0, FILL_Q], [FILL_STOP, FILL_Q], [FILL_STOP + 1.0, 0.0]]}},
+                  initial={"kind": "dry"})
+    sim = build_simulation(Scene.from_dict(raw))
+    flow = sim.flow
+    ledger = Ledger(flow)
+    assert flow.volume() == 0.0
+    s = flow.grid.s_cell
+    influx_bound, h_inlet_max, energies, fronts = 0.0, 0.0, [], []
+    q = FILL_Q / 10.0
+    h_c = (q * q / G) ** (1.0 / 3.0)
+    for t_next in sorted(set(np.arange(4.0, 121.0, 4.0)) | {FILL_STOP + 1.0}):  # land on the kinks too
+        t0 = sim.clock.time
+        sim.run(until=t_next)
+        h = flow.h.to_numpy()
+        assert_sane(flow)
+        h_inlet_max = max(h_inlet_max, h[0].max())
+        t = sim.clock.time
+        # energy entering with the inflow, bounded through its ghost state (docs: ghost depth
+        # h_g >= h_c / 2, velocity q / h_g): per unit discharge u_g^2/2 + g h_g <= 2 g h_c + g max(h_in, h_c/2)
+        inflow = FILL_Q * (min(t, FILL_STOP + 1.0) - min(t0, FILL_STOP + 1.0))
+        influx_bound += 1000.0 * inflow * G * (2.0 * h_c + max(h_inlet_max, 0.5 * h_c))
+        energies.append((t, flow_energy(flow)[1], influx_bound))
+        wet = (h > 1e-3).all(axis=1)  # rows wet across the whole section
+        assert np.all(wet[:wet.sum()]), wet  # contiguous from the inlet: one front, no islands
+        fronts.append((t, s[wet].max() if wet.any() else 0.0, h.max()))
+        assert abs(ledger.error()) < VOLUME_TOLERANCE
+    # the volume is exactly the inflow: 5 m3/s for 40 s plus the 1 s ramp to zero
+    assert flow.boundary_volume_total()["xi_min"] == pytest.approx(FILL_Q * (FILL_STOP + 0.5), rel=1e-12)
+    assert flow.volume() == pytest.approx(FILL_Q * (FILL_STOP + 0.5), rel=1e-12)
+    assert flow.clipped_volume == 0.0
+    # the wetting front: at t = 8 s it has left the inlet but not reached the far wall; the wet part is
+    # contiguous from the inlet and never ahead of the fastest dry-bed front: u + 2 sqrt(g h) of the
+    # inflow ghost (velocity at most q / (h_c/2)) and of the deepest water, plus one cell of slack
+    t8, front8, _ = fronts[1]  # the second chunk ends at 8 s
+    assert t8 == pytest.approx(8.0) and 10.0 < front8 < 90.0
+    for t, front, hmax in fronts:
+        assert front <= (2.0 * q / h_c + 2.0 * np.sqrt(G * hmax)) * t + 5.0, (t, front)
+    h = flow.h.to_numpy()
+    assert (h > 0.05).all()  # filled: 202.5 m3 on 1000 m2, 0.2 m mean depth, everywhere wet
+    # energy: below what the inflow can bring in; after the inflow stops it only falls
+    for t, e, bound in energies:
+        assert e <= bound, (t, e, bound)
+    after = [e for t, e, _ in energies if t >= FILL_STOP + 1.0]
+    assert np.all(np.diff(after) <= 0.0), after
