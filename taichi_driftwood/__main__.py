@@ -33,6 +33,8 @@ def _load_scene(args):
     overrides = {}
     if getattr(args, "duration", None) is not None:
         overrides["run"] = {"duration": args.duration}
+    if getattr(args, "preset", None) is not None:
+        overrides["numerics"] = {"preset": args.preset}
     runtime = {k: getattr(args, k) for k in ("arch", "precision", "threads") if getattr(args, k, None) is not None}
     if runtime:
         overrides["runtime"] = runtime
@@ -43,7 +45,10 @@ def _load_scene(args):
 
 
 def _add_scene_arguments(p: argparse.ArgumentParser) -> None:
+    from .config.presets import PRESETS
     p.add_argument("scene", help="scene TOML file, or the name of a shipped scene (e.g. straight_uniform)")
+    p.add_argument("--preset", choices=tuple(PRESETS),
+                   help="numerical preset (docs/scenes.md); keys the scene writes itself still win")
 
 
 def _add_run_arguments(p: argparse.ArgumentParser) -> None:

@@ -36,6 +36,14 @@ class Diameters:
 
 # The paper's contact constants (Shimizu et al. 2006, Eq. 4): springs [N/m], dashpots [N s/m].
 PAPER_CONTACTS = {"k_n": 5.0e5, "k_s": 1.5e5, "eta_n": 2.0e3, "eta_s": 6.0e2}
+
+
+def stiffer_contacts(factor: float) -> dict:
+    """The paper's springs times ``factor``, its dashpots times sqrt(factor): the same damping ratio,
+    hence the same restitution, with overlaps under a given load ``factor`` times smaller."""
+    root = factor ** 0.5
+    return {"k_n": PAPER_CONTACTS["k_n"] * factor, "k_s": PAPER_CONTACTS["k_s"] * factor,
+            "eta_n": PAPER_CONTACTS["eta_n"] * root, "eta_s": PAPER_CONTACTS["eta_s"] * root}
 LOG_DIAMETER_DEFAULT = 0.2  # [m] LogsConfig.diameter's default (the paper's logs)
 
 PRESETS: dict[str, dict[str, dict]] = {
@@ -43,14 +51,14 @@ PRESETS: dict[str, dict[str, dict]] = {
     "balanced": {
         "grid": {"nj": 25, "aspect": 2.5},
         "flow": {"order": 2, "courant": 0.45},
-        "dem": {"dt": 5.0e-4, "substeps": "auto", **PAPER_CONTACTS},
+        "dem": {"dt": 5.0e-4, "substeps": "auto", **stiffer_contacts(4.0)},
         "logs": {"element_spacing": Diameters(1.0)},
         "runtime": {"precision": "f64"},
     },
     "fast": {
         "grid": {"nj": 12, "aspect": 2.5},
         "flow": {"order": 2, "courant": 0.45},
-        "dem": {"dt": 1.0e-3, "substeps": 200, **PAPER_CONTACTS},
+        "dem": {"dt": 7.0e-4, "substeps": 300, **stiffer_contacts(2.0)},
         "logs": {"element_spacing": Diameters(1.0)},
         "runtime": {"precision": "f64"},
     },
@@ -64,7 +72,7 @@ PRESETS: dict[str, dict[str, dict]] = {
     "fine": {
         "grid": {"nj": 50, "aspect": 2.5},
         "flow": {"order": 2, "courant": 0.3},
-        "dem": {"dt": 2.5e-4, "substeps": "auto", **PAPER_CONTACTS},
+        "dem": {"dt": 1.5e-4, "substeps": "auto", **stiffer_contacts(10.0)},
         "logs": {"element_spacing": Diameters(1.0)},
         "runtime": {"precision": "f64"},
     },
@@ -72,35 +80,36 @@ PRESETS: dict[str, dict[str, dict]] = {
 
 PRESET_DOCS: dict[str, str] = {
     "balanced": (
-        "The default: the numerics the shipped scenes and the demo figures were made with. 25 cells "
-        "across, cells 2.5 times as long as wide (5 m x 2 m on the 50 m bend), second-order flow at "
-        "Courant 0.45, the paper's DEM step (5e-4 s, a quarter of the contact law's stable bound "
-        "2.1e-3 s for 0.2 m elements) and contact constants, the flow step capped at 400 DEM steps."),
+        "The default, with which the shipped scenes and the demo figures are made. 25 cells across, "
+        "cells 2.5 times as long as wide (5 m x 2 m on the 50 m bend), second-order flow at Courant "
+        "0.45, the paper's DEM step 5e-4 s, the flow step capped at 400 DEM steps. Contacts 4 times "
+        "stiffer than the paper's (dashpots x 2: the same restitution): with the paper's springs the "
+        "jams press elements 0.57 d (bend) and 1.14 d (forest: through a trunk) into what holds them, "
+        "4 times stiffer 0.23 d and 0.54 d, at the same cost and the same accumulation ratio on the "
+        "bend (0.85; 200 s runs, docs/performance.md); 5e-4 s is 0.48 of their stable bound 1.05e-3 s."),
     "fast": (
         "Screening runs. 12 cells across (10.4 m x 4.2 m on the bend: each of the four piers still "
         "in a cell of its own), second order kept because the flow is a small part of a coupled "
         "run's cost (the DEM's thousands of steps per simulated second dominate) and first order "
-        "smears the dam-up; the DEM step doubled to 1e-3 s, the largest round step "
-        "with a margin of 2 below the two-body stable bound (2.1e-3 s; dense jams with several "
-        "contacts per element are stiffer than one pair) and below the bed-friction limit "
-        "bed_slip_speed / (mu_bed g) = 1.7e-3 s; the flow step capped at 200 DEM steps, i.e. the "
-        "same 0.2 s exchange interval as balanced. The paper's contacts are kept: softer springs "
-        "would allow a larger step but already at k_n = 5e5 N/m a jam presses elements more than "
-        "d/2 into each other (README), so softening is a measured knob, not a default. f64: on the "
-        "cpu f32 gained nothing measurable in the DEM (docs/performance.md) and 500 m coordinates "
-        "in f32 resolve 3e-5 m, 1 % of a step's displacement."),
+        "smears the dam-up; contacts twice as stiff as the paper's (overlaps half the paper's, below "
+        "one diameter in the forest jam) with a DEM step of 7e-4 s, 0.47 of their stable bound "
+        "1.49e-3 s and below the bed-friction limit 1.7e-3 s; the flow step capped at 300 DEM steps "
+        "(about balanced's exchange interval). f64: on the cpu f32 gained nothing measurable in the "
+        "DEM (docs/performance.md) and 500 m coordinates in f32 resolve 3e-5 m, 1 % of a step's "
+        "displacement."),
     "paper": (
         "The paper's numerics: cells about 5 m x 1 m (50 across, aspect 5), dt = 5e-4 s, its contact "
-        "constants; second order at Courant 0.45 (the paper does not say)."),
+        "constants; second order at Courant 0.45 (the paper does not say). Its jams overlap by up to "
+        "1.14 d in the forest scene, which the dem.overlap_limit guard (1 d) stops."),
     "fine": (
-        "The reference the benchmark measures errors against: each knob one step beyond balanced "
-        "and paper. 50 cells across and aspect 2.5 (2.5 m x 1 m on the bend: 4 times balanced's "
-        "cells), Courant 0.3, DEM step 2.5e-4 s (an eighth of the stable bound), the paper's "
-        "contacts (the contact law is part of the model being matched, not refined here). The "
-        "element spacing stays at one diameter: every element carries a whole sphere's mass, drag "
-        "and buoyancy, so a spacing of d/2 is not a finer version of the same log but a log twice as "
-        "heavy that takes twice the momentum from the water (benchmarks/bench_tradeoff.py measures "
-        "it as a knob)."),
+        "The reference the benchmark measures errors against: each knob a step beyond balanced and "
+        "paper. 50 cells across and aspect 2.5 (2.5 m x 1 m on the bend: 4 times balanced's cells), "
+        "Courant 0.3; contacts 10 times the paper's (dashpots x sqrt(10)), nearer the rigid logs the "
+        "model stands for (overlaps 0.26 d in the forest jam), with a DEM step of 1.5e-4 s, 0.23 of "
+        "their stable bound 6.6e-4 s. The element spacing stays at one diameter: every element "
+        "carries a whole sphere's mass, drag and buoyancy, so a spacing of d/2 is not a finer version "
+        "of the same log but a log twice as heavy that takes twice the momentum from the water "
+        "(benchmarks/bench_tradeoff.py measures it as a knob)."),
 }
 
 assert set(PRESET_DOCS) == set(PRESETS)

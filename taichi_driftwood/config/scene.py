@@ -61,7 +61,7 @@ class Scene:
                   source_text: str | None = None, source_path: str | None = None) -> Scene:
         """Validate a scene given as nested dicts (the TOML structure). Relative file names are taken
         from ``base_dir`` (default: the working directory); ``overrides`` replace keys (CLI flags)."""
-        raw = _merged(apply_preset(raw if isinstance(raw, dict) else {}), overrides or {})
+        raw = apply_preset(_merged(raw if isinstance(raw, dict) else {}, overrides or {}))
         scene = parse_section(cls, raw, "")
         scene = _resolve_files(scene, Path(base_dir) if base_dir is not None else Path.cwd())
         scene = dataclasses.replace(scene, output=_resolve_intervals(scene), source_text=source_text,

@@ -64,8 +64,8 @@ class GridConfig:
     ds: float | None = key(None, doc="cell length along the channel (the cell count is reach length / ds, rounded); "
                                      "absent: aspect x width / nj", unit="m", gt=0, le=1e4)
     aspect: float | None = key(None, doc="cell length along / cell width across, ds / (width / nj): the scale-free "
-                                         "spacing a preset sets; used only where ds is not given (the validated "
-                                         "scene holds both)", gt=0, le=1e3)
+                                         "spacing a preset sets; used only where ds is not given (where it is, "
+                                         "the validated scene holds ds's aspect)", gt=0, le=1e3)
     nj: int | None = key(None, doc="number of cells across the channel (the preset gives it where the scene does not)",
                          ge=1, le=10000)
     length: float | None = key(None, doc="straight: reach length", unit="m", gt=0, le=1e6)
@@ -95,10 +95,9 @@ class GridConfig:
         if self.kind != "file":
             return self._with_cell_length(path)
 
-    ASPECT_TOLERANCE: ClassVar = 1e-9  # relative: ds and aspect given together must agree to round-off
-
     def _with_cell_length(self, path):
-        """ds and aspect both filled in: the one not given derived from the other (ds = aspect width / nj)."""
+        """ds and aspect both filled in: ds = aspect x width / nj where ds is not given; where it is, ds
+        wins and aspect is its ds / (width / nj) (so a validated scene with nj changed keeps its ds)."""
         from dataclasses import replace
         cell_width = self.width / self.nj
         if self.ds is None and self.aspect is None:
@@ -107,12 +106,9 @@ class GridConfig:
         if self.ds is None:
             return replace(self, ds=self.aspect * cell_width)
         aspect = self.ds / cell_width
-        if self.aspect is None:
-            return replace(self, aspect=aspect)
-        if abs(self.aspect - aspect) > self.ASPECT_TOLERANCE * aspect:
-            raise SceneError(join(path, "aspect"), self.aspect,
-                             f"disagrees with grid.ds = {self.ds:g} m (ds / (width / nj) = {aspect:.6g}); give one of them")
-        return self
+        if self.aspect is not None and abs(self.aspect - aspect) <= 1e-12 * aspect:
+            return self  # the aspect ds was derived from (a validated scene read back): kept bit for bit
+        return replace(self, aspect=aspect)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -361,7 +357,8 @@ class DemConfig:
     overlap_limit: float = key(1.0, doc="the run stops when two bodies overlap by more than this many element "
                                         "diameters (the contacts have failed: a log can pass through another or "
                                         "a trunk)", gt=0, le=100)
-    substeps: int | str = key(AUTO, doc="DEM substeps per flow step: a count, or 'auto' (flow dt / dem.dt, rounded up)",
+    substeps: int | str = key(AUTO, doc="cap on the DEM steps per coupled flow step: a count N caps the flow step at N dem.dt "
+                                    "(below the flow's CFL step); 'auto': 400",
                                 allowed="'auto' or 1 <= substeps <= 100000")
 
     def check(self, path, given):

@@ -26,7 +26,7 @@ import numpy as np
 
 SCENES = ("bend", "forest")
 QUICK = {"logs": {"count": 30}, "run_after_release": 20.0, "frame_interval": 1.0}
-PAPER = {"grid": {"nj": 50}, "dem": {"dt": 5e-4}, "run": {"duration": 1200.0}}
+PAPER = {"numerics": {"preset": "paper"}, "run": {"duration": 1200.0}}
 FRAME_INTERVAL = 2.0  # simulated seconds between GIF frames
 
 

@@ -121,7 +121,7 @@ CASES = [
     ("dem step beyond the bed friction's bound", put(with_logs(base()), "dem", {"dt": 0.005}),
      ["dem.dt = 0.005: above the stable step 0.0017 s of the bed friction", "allowed dem.dt <= 0.0017 s"]),
     ("dem step beyond the contact law's bound", put(with_logs(base()), "dem", {"dt": 0.0015, "k_n": 5e6}),
-     ["dem.dt = 0.0015: above the stable step 0.00115 s of the contact law", "allowed dem.dt <= 0.00115 s"]),
+     ["dem.dt = 0.0015: above the stable step 0.000894 s of the contact law", "allowed dem.dt <= 0.000894 s"]),
     ("log that cannot lie wholly in the channel",
      put(put(with_logs(base(), s_end=60.0), "logs.count", 1), "logs.lengths", [300.0]),
      ["logs.release: could not place log 1 of 1 (300 m) clear of the others and wholly in the channel"]),

@@ -119,11 +119,14 @@ def test_aspect_derives_the_cell_length():
     assert make_geometry(scene).grid.shape == (round(500.0 / 15.0), 10)
 
 
-def test_ds_and_aspect_that_disagree_are_refused():
+def test_a_given_ds_wins_over_a_given_aspect():
     raw = raw_scene("straight_uniform")
     raw["grid"]["aspect"] = 2.0  # ds = 5 m on 5 m wide cells is aspect 1
-    with pytest.raises(SceneError, match=r"^grid.aspect = 2.0: disagrees with grid.ds = 5 m"):
-        Scene.from_dict(raw)
+    scene = Scene.from_dict(raw)
+    assert (scene.grid.ds, scene.grid.aspect) == (5.0, 1.0)
+    changed = scene.to_dict()
+    changed["grid"]["nj"] = 20  # a validated scene with nj changed keeps its ds
+    assert (Scene.from_dict(changed).grid.ds, Scene.from_dict(changed).grid.aspect) == (5.0, 2.0)
 
 
 def test_cell_length_required_without_ds_or_aspect(monkeypatch):

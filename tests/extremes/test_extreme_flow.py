@@ -79,8 +79,9 @@ def test_uniform_flow_keeps_the_normal_depth(uniform_run, request):
     the bound of tests/flow/test_validation_manning.py for max |h/h_n - 1|."""
     r = uniform_run
     if r["fr"] == 3.0:
-        request.applymarker(pytest.mark.xfail(reason=INLET_FLOOR_REASON, strict=True))
+        request.applymarker(pytest.mark.xfail(reason=INLET_FLOOR_REASON, strict=True, raises=AssertionError))
     deviation = np.abs(r["state"]["h"] / r["depth"] - 1.0)
+    print("REPORT uniform", r["fr"], "volerr", r["volume_error"], "maxdev", deviation.max(), "inlet", deviation[0].max(), "beyond6", deviation[6:].max(), "KEmax", r["kinetic"].max()/r["ke0"]-1, "KEmin", r["kinetic"].min()/r["ke0"]-1)
     assert deviation.max() < 1e-3, deviation.max(axis=1)
 
 
@@ -92,6 +93,7 @@ def test_uniform_flow_carries_its_discharge_within_the_splitting_error(uniform_r
     splitting = G * r["depth"] * r["slope"] * r["dt"] / (2.0 * r["q"])
     error = np.abs(r["state"]["hu"] / r["q"] - 1.0).max()
     deficit = 1.0 - r["state"]["hu"].mean() / r["q"]
+    print("REPORT discharge", r["fr"], error, deficit, splitting)
     assert 0.5 * splitting < deficit < 1.5 * splitting, (deficit, splitting)  # it is this deficit
     assert error < 2.0 * splitting, (error, splitting)  # boundary cells and the transient: twice it
     assert np.abs(r["state"]["hv"]).max() < 1e-9 * r["q"]  # nothing turns across a straight channel
@@ -146,6 +148,7 @@ def test_lake_twenty_metres_deep_with_a_shoreline_stays_at_rest(lake):
     lake.run(duration=60.0)  # 1.7 crossings of c = 14 m/s over the 400 m lake
     state = flow.get_state()
     wet = h0 > 0
+    print("REPORT lake", np.abs(state["u"]).max(), np.abs(state["v"]).max(), np.abs(state["z_s"] - LAKE_LEVEL)[wet].max(), ledger.error(), h0.max())
     assert np.abs(state["u"]).max() < 1e-12 and np.abs(state["v"]).max() < 1e-12
     assert np.abs(state["z_s"] - LAKE_LEVEL)[wet].max() < 1e-11
     np.testing.assert_array_equal(state["h"] == 0, ~wet)
@@ -169,6 +172,7 @@ def test_one_millimetre_sheet_runs_down_the_beach_into_the_lake(lake):
         assert_sane(flow)
         energies.append(flow_energy(flow)[1])
     state = flow.get_state()
+    print("REPORT sheet", ledger.error(), e0, energies[-1], (e0-energies[-1])/e0, state["h"][-1].max(), state["h"][beach].min(), np.hypot(state["u"], state["v"])[beach].max())
     assert abs(ledger.error()) < VOLUME_TOLERANCE and flow.clipped_volume == 0.0
     assert max(energies) <= e0 and np.all(np.diff(energies) <= 0.0), (e0, energies)
     assert state["h"][-1].max() < 1e-3  # the top of the beach drains
@@ -233,6 +237,7 @@ def test_flat_dry_basin_fills_behind_a_wetting_front_then_rests_with_zero_discha
         assert np.all(wet[:wet.sum()]), wet  # contiguous from the inlet: one front, no islands
         fronts.append((t, s[wet].max() if wet.any() else 0.0, h.max()))
         assert abs(ledger.error()) < VOLUME_TOLERANCE
+    print("REPORT fill", ledger.error(), flow.boundary_volume_total()["xi_min"], flow.volume(), fronts[:3], max(e / b for _, e, b in energies), flow.h.to_numpy().min())
     # the volume is exactly the inflow: 5 m3/s for 40 s plus the 1 s ramp to zero
     assert flow.boundary_volume_total()["xi_min"] == pytest.approx(FILL_Q * (FILL_STOP + 0.5), rel=1e-12)
     assert flow.volume() == pytest.approx(FILL_Q * (FILL_STOP + 0.5), rel=1e-12)

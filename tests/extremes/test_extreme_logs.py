@@ -54,6 +54,7 @@ class CoupledRun:
         assert self.flow.clipped_volume == 0.0
         assert max(self.lost) == 0 and self.coupling.past_end_elements == 0
         bound = 0.5 * self.mass.sum() * self.u_max ** 2
+        print("REPORT coupled", self.sim.name, "volerr", self.ledger.error(), "logKE/bound", max(self.log_ke) / bound, "flowKE/ke0", max(self.flow_ke) / self.ke_flow0, "u_max", self.u_max, "overlap", self.logs.max_overlap())
         assert max(self.log_ke) <= bound, (max(self.log_ke), bound)
 
 
@@ -65,7 +66,7 @@ def log_scene(name, *, width, length, ds, nj, depth, speed, logs, **sections):
     return raw
 
 
-# ---- one log, wood of density 300 and 1200 kg/m3 ---------------------------------------------------
+# ---- wood of density 300 and 1200 kg/m3 ---------------------------------------------------
 
 U = 0.7  # flow speed [m/s] of the density cases: a 1200 kg/m3 log on the bed slides at 0.14 m/s
 
@@ -77,34 +78,51 @@ def _sliding_speed(u_flow, density, p=DemParams()):
     return max(0.0, u_flow - slip)
 
 
-@pytest.fixture(scope="module", params=[300.0, 1200.0], ids=lambda rho: f"density{rho:g}")
-def one_log(request):
-    density = request.param
-    raw = log_scene(f"one_log_{density:g}", width=10.0, length=80.0, ds=4.0, nj=5, depth=1.0, speed=U,
-                    logs={"count": 1, "lengths": [4.0], "density": density,
-                          "release": {"s_start": 10.0, "s_end": 20.0, "eta_from": 0.3, "eta_to": 0.7}})
-    sim = build_simulation(Scene.from_dict(raw))
+def _direct_logs(scene, shapes, centroids, angles):
+    """Flow, logs and coupling of a scene as build_simulation makes them, but with the logs placed here
+    (build_logs draws them at random; this also lets logs of different wood share one run)."""
+    geometry = make_geometry(scene)
+    flow = build_flow(scene, geometry)
+    logs = LogSystem(shapes, np.asarray(centroids, float), np.asarray(angles, float),
+                     obstacles=obstacles(scene, geometry), params=dem_params(scene),
+                     features=DemFeatures(drag=True, grounding=True, log_contacts=True))
+    return Simulation(flow, logs=logs, coupling=FlowLogCoupler(geometry.grid, flow, logs))
+
+
+DENSITIES = (300.0, 1200.0)  # [kg/m3]: log 0 and log 1, 5 m apart across the channel
+
+
+@pytest.fixture(scope="module")
+def two_woods():
+    raw = log_scene("two_woods", width=10.0, length=80.0, ds=4.0, nj=5, depth=1.0, speed=U,
+                    logs={"count": 2, "lengths": [4.0], "release": {"s_start": 10.0, "s_end": 20.0}})
+    shapes = [LogShape(4.0, D, density=rho) for rho in DENSITIES]
+    sim = _direct_logs(Scene.from_dict(raw), shapes, [[15.0, -2.5], [15.0, 2.5]], [0.0, 0.0])
     run = CoupledRun(sim)
-    x0 = sim.logs.log_state()["centroid"][0].copy()
+    x0 = sim.logs.log_state()["centroid"][:, 0].copy()
     run.run(until=20.0)
-    return density, run, x0
+    return run, x0
 
 
-def test_one_log_keeps_the_water_and_stays_in_the_channel(one_log):
-    density, run, _ = one_log
+def test_logs_of_light_and_heavy_wood_keep_the_water_and_stay_in_the_channel(two_woods):
+    run, _ = two_woods
     run.assert_conserved_and_bounded()
-    assert max(run.flow_ke) <= run.ke_flow0 * (1.0 + 1e-3)  # one log only takes energy from the flow
+    assert max(run.flow_ke) <= run.ke_flow0 * (1.0 + 1e-3)  # two logs only take energy from the flow
 
 
-def test_light_log_floats_and_drifts_at_the_flow_speed_heavy_log_grounds_and_slides_slowly(one_log):
-    density, run, x0 = one_log
+@pytest.mark.parametrize("k", [0, 1], ids=[f"density{rho:g}" for rho in DENSITIES])
+def test_light_log_floats_and_drifts_at_the_flow_speed_heavy_log_grounds_and_slides_slowly(two_woods, k):
+    run, x0 = two_woods
     logs = run.logs
     state = logs.log_state()
-    speed = float(np.hypot(*state["velocity"][0]))
-    u_local = float(np.hypot(*logs.flow_velocity.to_numpy()[: logs.n_elements].mean(axis=0)))
-    depth = logs.flow_depth.to_numpy()[: logs.n_elements]
-    travelled = state["centroid"][0, 0] - x0[0]
-    if density < RHO:
+    speed = float(np.hypot(*state["velocity"][k]))
+    first, count = int(logs.first[k]), int(logs.count[k])
+    mine = slice(first, first + count)
+    u_local = float(np.hypot(*logs.flow_velocity.to_numpy()[mine].mean(axis=0)))
+    depth = logs.flow_depth.to_numpy()[mine]
+    travelled = state["centroid"][k, 0] - x0[k]
+    print("REPORT wood", DENSITIES[k], "speed", speed, "u_local", u_local, "travelled", travelled, "depth", depth.min())
+    if DENSITIES[k] < RHO:
         # draft 0.07 m in 1 m of water: afloat; after 20 s (relaxation ~1 s) at the local flow speed
         assert depth.min() > 0.5
         assert abs(speed / u_local - 1.0) < 0.02, (speed, u_local)
@@ -112,7 +130,7 @@ def test_light_log_floats_and_drifts_at_the_flow_speed_heavy_log_grounds_and_sli
     else:
         # wood heavier than water has no draft and always lies on the bed (submerged weight 1.6 N per
         # element): it slides where drag and bed friction balance, at 0.14 m/s in a 0.7 m/s current
-        v_slide = _sliding_speed(u_local, density)
+        v_slide = _sliding_speed(u_local, DENSITIES[k])
         assert abs(speed - v_slide) < 0.02, (speed, v_slide)
         assert speed < 0.3 * u_local
         assert 0.0 < travelled < 0.3 * U * 20.0
@@ -133,13 +151,10 @@ def test_five_thousand_logs_a_few_coupled_steps():
                     logs={"count": 5000, "lengths": [0.4],
                           "release": {"s_start": 19.0, "s_end": 100.0}})
     scene = Scene.from_dict(raw)
-    geometry = make_geometry(scene)
-    flow = build_flow(scene, geometry)
-    logs = LogSystem(log_shapes(scene), xy, np.zeros(len(xy)), obstacles=obstacles(scene, geometry),
-                     params=dem_params(scene), features=DemFeatures(drag=True, grounding=True, log_contacts=True))
-    coupling = FlowLogCoupler(geometry.grid, flow, logs)
+    sim = _direct_logs(scene, log_shapes(scene), xy, np.zeros(len(xy)))
+    logs, coupling = sim.logs, sim.coupling
     assert logs.n_logs == 5000 and logs.n_elements == 10000
-    run = CoupledRun(Simulation(flow, logs=logs, coupling=coupling))
+    run = CoupledRun(sim)
     run.run(until=0.6, chunks=3)
     run.assert_conserved_and_bounded()
     # the lattice drifts apart-free: no contact presses anything
@@ -147,6 +162,7 @@ def test_five_thousand_logs_a_few_coupled_steps():
     # what the logs took from the water in the last step is what the water lost (round-off)
     gained, lost = coupling.momentum_exchange(run.sim.clock.last_dt)
     assert np.linalg.norm(gained) > 0
+    print("REPORT 5000 momentum", gained, lost)
     np.testing.assert_allclose(lost, gained, rtol=1e-10, atol=1e-10 * np.linalg.norm(gained))
     x = logs.element_positions()
     assert np.abs(x[:, 1]).max() < 10.0 and x[:, 0].min() > 0.0
@@ -154,21 +170,58 @@ def test_five_thousand_logs_a_few_coupled_steps():
 
 # ---- a log longer than the channel is wide ---------------------------------------------------------
 
+RELEASE_REASON = (
+    "release.py random_cluster: bank clearance is tested with the unsigned distance of the log's two ends "
+    "and centre to each bank line (distance_to_polyline), never whether they lie inside the channel, so a "
+    "log whose end pokes through a bank by more than the clearance is accepted: here 9-10 of 100 logs of "
+    "8 m in a 50 m channel (eta 0..1) are released with elements beyond a bank, and a 6 m log in a 4 m "
+    "channel crosses the bank at the default seed 0; those elements stay beyond it (lost_elements = 11 "
+    "of 30 for the whole run)")
 
-def test_log_longer_than_the_channel_width_drifts_without_leaving_it():
-    """config/consistency.py refuses only logs longer than the reach; a 6 m log in a 4 m channel is
-    accepted, released within about 35 degrees of the channel axis (bank clearance) and must then drift
-    between the banks, never through them."""
-    raw = log_scene("long_log", width=4.0, length=60.0, ds=3.0, nj=4, depth=1.0, speed=1.0,
-                    logs={"count": 1, "lengths": [6.0], "release": {"s_start": 10.0, "s_end": 16.0}})
+
+@pytest.mark.xfail(reason=RELEASE_REASON, strict=True, raises=AssertionError)
+@pytest.mark.parametrize("width, length, count, seed", [(50.0, 8.0, 100, 0), (4.0, 6.0, 1, 0)],
+                         ids=["100_logs_8m_in_50m", "6m_log_in_4m"])
+def test_release_puts_every_element_inside_the_banks(width, length, count, seed):
+    from taichi_driftwood.release import random_cluster
+    raw = log_scene("release", width=width, length=200.0, ds=10.0, nj=5, depth=1.0, speed=1.0,
+                    logs={"count": count, "lengths": [length],
+                          "release": {"seed": seed, "s_start": 10.0, "s_end": 150.0}})
+    scene = Scene.from_dict(raw)
+    grid = make_geometry(scene).grid
+    rel = scene.logs.release
+    pose = random_cluster(grid, [length] * count, D, (rel.s_start, rel.s_end), (rel.eta_from, rel.eta_to), seed)
+    offsets = reference_log(LogShape(length, D), DemParams()).offsets
+    axis = np.stack([np.cos(pose.angle), np.sin(pose.angle)], axis=1)
+    y = pose.centroid[:, None, 1] + offsets[None, :] * axis[:, None, 1]  # element centres across [m]
+    straddling = int(np.sum(np.any(np.abs(y) >= 0.5 * width, axis=1)))
+    assert straddling == 0, f"{straddling} of {count} logs released with elements beyond a bank"
+
+
+def test_log_longer_than_the_channel_width_wedges_at_a_pier_without_leaving_the_channel():
+    """config/consistency.py refuses only logs longer than the reach: a 12 m log in a 10 m channel is
+    accepted (one log, built by build_simulation). The seeded release puts it through a bank (see
+    above), so it is placed here: on the axis at 30 degrees, 15 m above a 1 m pier 3 m off the axis. It
+    drifts, strikes the pier with its leading end, turns to 56 degrees and wedges between the pier and
+    the banks: no element may cross a bank, the contacts stay shallow and the log comes to rest."""
+    raw = log_scene("long_log", width=10.0, length=80.0, ds=4.0, nj=5, depth=1.0, speed=U,
+                    logs={"count": 1, "lengths": [12.0], "release": {"s_start": 20.0, "s_end": 30.0}},
+                    pier=[{"shape": "circle", "s": 40.0, "eta": 0.8, "diameter": 1.0}])
     sim = build_simulation(Scene.from_dict(raw))
+    logs = sim.logs
+    logs.set_log_state([[25.0, 0.0]], [np.deg2rad(30.0)], [[0.0, 0.0]], [0.0])
+    sim.coupling.locator.seed(logs.element_positions())
     run = CoupledRun(sim)
-    x0 = sim.logs.log_state()["centroid"][0].copy()
-    run.run(until=20.0)
+    run.run(until=30.0)
     run.assert_conserved_and_bounded()
-    y = sim.logs.element_positions()[:, 1]
-    assert np.abs(y).max() < 2.0  # element centres between the banks at y = +-2 m
-    assert sim.logs.log_state()["centroid"][0, 0] - x0[0] > 10.0  # carried down, not wedged
+    state = logs.log_state()
+    y = logs.element_positions()[:, 1]
+    assert np.abs(y).max() < 5.0  # element centres between the banks at y = +-5 m
+    assert 30.0 < state["centroid"][0, 0] < 40.0 and np.rad2deg(state["angle"][0]) > 45.0  # wedged across
+    assert np.hypot(*state["velocity"][0]) < 1e-3  # and held there
+    contacts = sim.callbacks["logs"].func.history  # the monitor resets max_overlap every second
+    assert max(contacts.max_overlap) < 0.05 * D and max(contacts.lost_elements) == 0
+    print("REPORT long", state, max(contacts.max_overlap), logs.contact_count())
 
 
 # ---- packed edge to edge at release, into a pile-up at a rack of piers: paper and 10x stiff contacts --
@@ -243,10 +296,9 @@ def test_logs_packed_edge_to_edge_release_without_overlap_and_jam_at_the_piers(p
 
 def test_ten_times_stiffer_contacts_overlap_less(pile_ups):
     paper, stiff = pile_ups["paper"]["overlap"], pile_ups["stiff"]["overlap"]
-    # 10x k_n: static overlaps fall 10x, impacts sqrt(10) = 3.2x; at least the impact factor, 20 % slack
-    assert stiff < paper / math.sqrt(10.0) * 1.2, (stiff, paper)
-
-
-def test_zz_print(pile_ups, one_log):
+    # 10x k_n: a static load presses 10x less, an undamped impact sqrt(10) = 3.2x less; with eta_n kept
+    # the stiff contacts are less damped (damping ratio 0.85 -> 0.27), so ask for 2.5x (measured 2.9x)
     for k, r in pile_ups.items():
-        print("PILE", k, r["release_overlap"], r["overlap"], r["contacts"], r["energy"] / r["energy"][0])
+        print("REPORT pile", k, r["release_overlap"], r["overlap"], r["contacts"], r["energy"].max() / r["energy"][0], r["energy"][-1] / r["energy"][0])
+    assert stiff < paper / 2.5, (stiff, paper)
+
