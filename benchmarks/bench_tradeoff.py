@@ -264,7 +264,7 @@ def summarise(configs: list[dict], results: list[dict]) -> list[dict]:
         s_piers = float(np.mean([p.s for p in scene.pier]))
         base = flow_runs.get(cfg["flow_key"])
         rises = [dam_up(grid, r["z_s_end"], base["z_s_end"], s_piers, wet=r["h_end"] > WET_DEPTH)
-                 if base is not None and r["status"] == "finished" else {"max": math.nan, "section_mean": math.nan}
+                 if base is not None and base["status"] == "finished" and r["status"] == "finished" else {"max": math.nan, "section_mean": math.nan}
                  for r in runs]
         ok = [r for r in runs if r["status"] == "finished"]
         rows.append({
@@ -273,7 +273,8 @@ def summarise(configs: list[dict], results: list[dict]) -> list[dict]:
             "grid_shape": runs[0]["grid_shape"] if runs else None, "elements": runs[0].get("elements") if runs else None,
             "wall_per_sim_s_logs": float(np.median([r["wall_per_sim_s_logs"] for r in ok])) if ok else math.nan,
             "wall_per_sim_s_flow": float(np.median([r["wall_per_sim_s_flow"] for r in ok])) if ok else math.nan,
-            "wall_per_sim_s_flow_only_run": base["run_wall_s"] / base["simulated_s"] if base else math.nan,
+            "wall_per_sim_s_flow_only_run": (base["run_wall_s"] / base["simulated_s"]
+                                             if base and base["simulated_s"] > 0 else math.nan),
             "run_wall_s": float(np.median([r["run_wall_s"] for r in ok])) if ok else math.nan,
             "ratio": _stats([r.get("ratio") for r in ok]),
             "dam_up_max_cm": _stats([100 * d["max"] for d in rises]),
@@ -386,6 +387,8 @@ def main(argv=None) -> int:
     p.add_argument("--release", type=float, help="release time [s] (default: the scene's 60 s spin-up)")
     p.add_argument("--count", type=int, help="number of logs (default: the scene's 100)")
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    p.add_argument("--reference-seeds", type=int, nargs="+", help="seeds of the reference (default: --seeds)")
+    p.add_argument("--knob-seeds", type=int, nargs="+", help="seeds of the knob configs (default: --seeds)")
     p.add_argument("--presets", nargs="+", default=list(PRESET_ORDER), choices=PRESET_ORDER)
     p.add_argument("--knobs", nargs="*", default=[], help="NAME or NAME=v1,v2 (default: all of KNOB_SWEEP; 'none')")
     p.add_argument("--jobs", type=int, default=1, help="worker processes per precision")
@@ -412,7 +415,11 @@ def main(argv=None) -> int:
         configs.append({"label": label, "preset": preset, "knob": list(knob) if knob else None, "raw": raw,
                         "flow_key": key})
         precision = scene.runtime.precision
-        for seed in args.seeds:
+        if knob is not None:
+            seeds = args.knob_seeds or args.seeds
+        else:
+            seeds = (args.reference_seeds or args.seeds) if preset == REFERENCE else args.seeds
+        for seed in seeds:
             specs.append({"label": label, "seed": seed, "with_logs": True, "precision": precision, "flow_key": key,
                           "raw": config_raw(base, preset, knob, args, seed)})
         if key not in flow_seen:
@@ -422,23 +429,36 @@ def main(argv=None) -> int:
     print(f"{len(configs)} configs, {len(specs)} runs ({len(args.seeds)} seeds + one flow-only run per flow set-up), "
           f"{args.duration:g} s simulated each", flush=True)
 
-    results = []
+    # Each finished run is kept in OUT/runs/ (pickle) and not run again by a later call with the same
+    # --out and --duration: a long benchmark can be stopped, extended or resumed.
+    import pickle
+    out = Path(args.out)
+    cache = out / "runs"
+    cache.mkdir(parents=True, exist_ok=True)
+
+    def cached(spec) -> Path:
+        what = f"seed{spec['seed']}" if spec["with_logs"] else "nologs"
+        return cache / f"{spec['label'].replace('/', '_')}__{what}__{args.duration:g}s.pkl"
+
+    results = [pickle.loads(cached(s).read_bytes()) for s in specs if cached(s).is_file()]
+    todo = [s for s in specs if not cached(s).is_file()]
+    print(f"{len(specs) - len(todo)} runs from {cache}, {len(todo)} to run", flush=True)
     start = time.perf_counter()
-    for precision in sorted({s["precision"] for s in specs}):
-        group = [s for s in specs if s["precision"] == precision]
+    for precision in sorted({s["precision"] for s in todo}):
+        group = [s for s in todo if s["precision"] == precision]
         with ProcessPoolExecutor(max_workers=args.jobs, mp_context=get_context("spawn"), initializer=_init_worker,
                                  initargs=(args.arch, precision, threads)) as pool:
             for spec, result in zip(group, pool.map(run_member, group)):
                 result["flow_key"] = spec["flow_key"]
                 results.append(result)
+                if result["status"] == "finished":
+                    cached(spec).write_bytes(pickle.dumps(result))
                 what = f"seed {spec['seed']}" if spec["with_logs"] else "no logs"
                 extra = (f", ratio {result['ratio']:.2f}, {result['wall_per_sim_s_logs']:.3g} s/s"
                          if spec["with_logs"] and "ratio" in result else "")
                 print(f"  {spec['label']:<28} {what:<8} {result['status']}: {result['run_wall_s']:.0f} s wall{extra}",
                       flush=True)
     rows = summarise(configs, results)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     table = markdown_table(rows)
     meta = {"machine": describe(args.arch, "per config", threads), "args": vars(args),
             "wall_s": time.perf_counter() - start, "reference": REFERENCE}

@@ -84,8 +84,21 @@ def catchers(scene, geometry: Geometry) -> list[Catcher]:
     return out
 
 
+_POSES: dict = {}  # (logs section, grid section) -> LogPose: validation places the logs, the build reuses them
+
+
 def release_pose(scene, grid):
-    """The seeded positions and headings of the logs at release (raises ReleaseError if they do not fit)."""
+    """The seeded positions and headings of the logs at release (raises ReleaseError if they do not fit);
+    computed once per (logs, grid) sections: the placement is pure NumPy and seeded."""
+    key = (scene.logs, scene.grid)
+    if key not in _POSES:
+        if len(_POSES) > 16:
+            _POSES.clear()
+        _POSES[key] = _place(scene, grid)
+    return _POSES[key]
+
+
+def _place(scene, grid):
     release = scene.logs.release
     return random_cluster(grid, [scene.logs.length_of(k) for k in range(scene.logs.count)], scene.logs.diameter,
                           (release.s_start, release.s_end), (release.eta_from, release.eta_to), seed=release.seed)

@@ -28,22 +28,32 @@ class LogPose:
     length: np.ndarray  # (n,) [m]
 
 
-def _segment_gap(p1, q1, p2, q2) -> float:
-    """Shortest distance between segments p1-q1 and p2-q2 (2-D)."""
-    def point_segment(p, a, b):
+def _segment_gaps(p, q, P, Q) -> np.ndarray:
+    """Shortest distances (n,) between the segment p-q and each segment P[k]-Q[k] (2-D)."""
+    def point_segment(x, a, b):  # x: (2,) or (n, 2); a, b: (n, 2)
         ab = b - a
-        t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-300), 0.0, 1.0)
-        return np.linalg.norm(p - (a + t * ab))
+        t = np.clip(np.sum((x - a) * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-300), 0.0, 1.0)
+        return np.linalg.norm(x - (a + t[:, None] * ab), axis=-1)
 
-    d1, d2 = q1 - p1, q2 - p2
-    den = d1[0] * d2[1] - d1[1] * d2[0]
-    if abs(den) > 1e-14:
-        r = p2 - p1
-        t = (r[0] * d2[1] - r[1] * d2[0]) / den
-        u = (r[0] * d1[1] - r[1] * d1[0]) / den
-        if 0.0 <= t <= 1.0 and 0.0 <= u <= 1.0:
-            return 0.0
-    return min(point_segment(p1, p2, q2), point_segment(q1, p2, q2), point_segment(p2, p1, q1), point_segment(q2, p1, q1))
+    d1, d2 = q - p, Q - P
+    den = d1[0] * d2[:, 1] - d1[1] * d2[:, 0]
+    r = P - p
+    safe = np.where(np.abs(den) > 1e-14, den, 1.0)
+    t = (r[:, 0] * d2[:, 1] - r[:, 1] * d2[:, 0]) / safe
+    u = (r[:, 0] * d1[1] - r[:, 1] * d1[0]) / safe
+    crossing = (np.abs(den) > 1e-14) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
+    pp, qq = np.broadcast_to(p, P.shape), np.broadcast_to(q, P.shape)
+    gaps = np.minimum.reduce([point_segment(p, P, Q), point_segment(q, P, Q),
+                              point_segment(P, pp, qq), point_segment(Q, pp, qq)])
+    return np.where(crossing, 0.0, gaps)
+
+
+def _rows_near(grid, s: float, reach: float) -> slice:
+    """The cell rows within ``reach`` metres of centreline distance ``s``: where a log centred at s
+    can end (a half-length along a line moves the centreline distance by at most the half-length
+    times R / r_inner in a bend; the reach of a whole length covers R / r_inner up to 2)."""
+    lo, hi = np.searchsorted(grid.s_cell, [s - reach, s + reach])
+    return slice(max(int(lo) - 1, 0), min(int(hi) + 1, grid.ni))
 
 
 def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int, gap: float | None = None,
@@ -59,7 +69,7 @@ def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int
     gap = diameter if gap is None else gap
     lengths = np.asarray(lengths, dtype=np.float64)
     banks = [grid.bank("eta_min"), grid.bank("eta_max")]
-    placed: list[tuple[np.ndarray, np.ndarray]] = []
+    ends = np.empty((len(lengths), 2, 2))  # (log, end, xy) of the logs placed so far
     centroids, angles = [], []
     for k, length in enumerate(lengths):
         for _ in range(MAX_TRIES_PER_LOG):
@@ -72,11 +82,16 @@ def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int
             clear = 0.5 * diameter + gap
             if any(distance_to_polyline(bank, *e) < clear for e in (p, q, c) for bank in banks):
                 continue
-            if cell_of_point(grid, *p) is None or cell_of_point(grid, *q) is None:  # past the inlet or outlet
+            rows = _rows_near(grid, s, length + diameter)
+            if cell_of_point(grid, *p, rows) is None or cell_of_point(grid, *q, rows) is None:  # out of the channel
                 continue
-            if any(_segment_gap(p, q, p2, q2) < diameter + gap for p2, q2 in placed):
-                continue
-            placed.append((p, q))
+            n = len(centroids)
+            if n:  # only logs whose centres are near enough can come within diameter + gap
+                near = np.flatnonzero(np.hypot(*(np.asarray(centroids) - c).T)
+                                      < 0.5 * (length + lengths[:n]) + diameter + gap)
+                if near.size and np.any(_segment_gaps(p, q, ends[near, 0], ends[near, 1]) < diameter + gap):
+                    continue
+            ends[n] = (p, q)
             centroids.append(c)
             angles.append(a)
             break

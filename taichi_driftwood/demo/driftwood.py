@@ -65,11 +65,11 @@ def build(name: str = "bend", quick: bool = False, paper: bool = False, duration
     return Scene.from_dict(raw, source_text=text)
 
 
-def reference_surface(scene, geometry) -> np.ndarray:
-    """z_s at the end of the same run without logs (the baseline of the dam-up)."""
+def reference_surface(scene, geometry, until: float) -> np.ndarray:
+    """z_s at time ``until`` of the same run without logs (the baseline of the dam-up)."""
     from ..build import build_simulation
     sim = build_simulation(scene, geometry=geometry, with_logs=False)
-    sim.run(until=scene.run.duration)
+    sim.run(until=until)
     return sim.flow.get_state()["z_s"]
 
 
@@ -80,7 +80,8 @@ def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = Tru
     from ..config import make_geometry
     from ..output.figures import accumulation_figure, profile_figure
     from ..output.render import TopViewRenderer, scene_obstacles, write_gif
-    from ..simulation import IterationInterval, ProgressBar, TimeInterval
+    from ..checkpoint import checkpoint_path, save_checkpoint
+    from ..simulation import IterationInterval, ProgressBar, RunInterrupted, SimulationAborted, TimeInterval
 
     wall0 = time.perf_counter()
     geometry = make_geometry(scene)
@@ -102,6 +103,14 @@ def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = Tru
     status = "finished"
     try:
         sim.run(until=scene.run.duration)
+    except SimulationAborted as err:  # the figures below still show the run up to the guard
+        status = "aborted"
+        print(f"error: {err}", file=sys.stderr)
+    except RunInterrupted:
+        status = "interrupted"
+        where = save_checkpoint(sim, checkpoint_path(out_dir, scene.name))
+        print(f"interrupted at t = {sim.clock.time:.6g} s; checkpoint {str(where)!r} (python -m taichi_driftwood "
+              f"run ... --restart continues it)", file=sys.stderr)
     except KeyboardInterrupt:
         status = "interrupted"
     finally:
@@ -115,7 +124,7 @@ def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = Tru
     accumulation_figure(out_dir / "accumulation.png", monitor.history, tracker.labels, logs.n_logs)
 
     z_with = flow.get_state()["z_s"]
-    z_without = reference_surface(scene, geometry)
+    z_without = reference_surface(scene, geometry, sim.clock.time)
     s_piers = float(np.mean([p.s for p in scene.pier if p.s is not None] or [grid.length / 2]))
     profile_eta = 0.3 if scene.name == "bend" else 0.9  # between piers 1 and 2; or pier 4 and the inner bank
     profile_figure(out_dir / "profiles.png", grid, z_with, z_without, profile_eta, s_piers - 10.0,
@@ -187,4 +196,4 @@ def main(argv: list[str] | None = None) -> int:
     summary = run_demo(scene, out, overwrite=args.overwrite, progress=not args.quiet,
                        frame_interval=QUICK["frame_interval"] if args.quick else FRAME_INTERVAL)
     print_summary(summary)
-    return 0
+    return {"finished": 0, "aborted": 3, "interrupted": 130}[summary["status"]]

@@ -41,7 +41,9 @@ SIDE_OF_STEP = {(1, 0, -1): XI_MIN, (1, 0, 1): XI_MAX, (0, 1, -1): ETA_MIN, (0, 
 HEUN_WEIGHT = 0.5  # SSP-RK2: u_new = (u0 + (u1 + dt L(u1))) / 2
 BISECTION_STEPS = 60  # normal-depth water level: bracket halvings (below f64 round-off)
 BRACKET_DOUBLINGS = 40  # normal-depth water level: doublings of the first 1 m bracket
-INFLOW_WETTING_FRACTION = 0.5  # inflow ghost depth >= this x critical depth (fills a dry inlet; Fr <= 2.8)
+# Inflow ghost depth >= this x critical depth (fills a dry inlet). Below the normal depth up to an inflow
+# Froude number of INFLOW_WETTING_FRACTION^(-3/2) = 8 (0.5 made a Fr = 3 inflow enter 4 % too deep).
+INFLOW_WETTING_FRACTION = 0.25
 GHOST_SIZE = 5  # per boundary face: ghost h, z_s, u, v, z_b
 FLUX_SIZE = 5  # per face: mass flux, momentum to the minus cell (2), momentum to the plus cell (2)
 
@@ -531,7 +533,8 @@ class FlowSolver:
             q = self.side_value[side] * conveyance(h, self.manning[ic, jc], self.params.h_dry)
             h = ti.max(h, INFLOW_WETTING_FRACTION * critical_depth(q, self.params.g))
             inward = INWARD_SIGN[side] * normal
-            u, v = q / h * inward[0], q / h * inward[1]
+            speed = q / h if h > self.params.h_dry else 0.0  # no discharge into a dry inlet: no 0/0
+            u, v = speed * inward[0], speed * inward[1]
         elif ti.static(self.kinds[side] == BoundaryKind.STAGE):
             h = ti.max(0.0, self.side_value[side] - z_ghost)
         elif ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):

@@ -34,7 +34,7 @@ def channel(name: str, *, length: float, width: float, ds: float, nj: int, slope
 
 
 def uniform_channel(name: str, *, depth: float, slope: float, manning: float, width: float = 10.0,
-                    length: float = 100.0, ds: float = 10.0, nj: int = 3, **sections) -> tuple[dict, float]:
+                    length: float = 100.0, ds: float = 5.0, nj: int = 3, **sections) -> tuple[dict, float]:
     """Uniform flow at normal depth ``depth``: inflow of the normal discharge, normal-depth outlet.
     Returns (scene dict, unit discharge q [m2/s]). In the 2-D model friction acts on the depth, so
     with slip banks h_n = (n q / sqrt(S))^(3/5) holds exactly (the wide-channel formula)."""
@@ -69,7 +69,7 @@ class Ledger:
         totals = f.boundary_volume_total()
         absolute = f.volume() - self.volume0 - sum(totals.values()) - f.clipped_volume
         scale = max(self.volume0, sum(abs(v) for v in totals.values()))
-        return absolute / scale
+        return absolute / scale if scale > 0 else absolute  # a dry channel: nothing to compare with
 
 
 def flow_energy(flow) -> tuple[float, float]:

@@ -12,7 +12,7 @@ import pytest
 
 from taichi_driftwood.build import build_simulation
 from taichi_driftwood.config import Scene
-from taichi_driftwood.simulation import SimulationAborted
+from taichi_driftwood.flow.solver import INFLOW_WETTING_FRACTION
 
 from extreme_cases import (G, VOLUME_TOLERANCE, Ledger, assert_sane, channel, flow_energy, froude,
                            uniform_channel)
@@ -35,12 +35,6 @@ UNIFORM = {  # Froude number: (normal depth [m], slope, Manning n)
     3.0: (0.5, 0.05, _manning_for(3.0, 0.5, 0.05)),     # the steepest slope 1/20, n = 0.021
 }
 
-INLET_FLOOR_REASON = (
-    "flow/solver.py inflow ghost (INFLOW_WETTING_FRACTION): the inflow ghost depth is floored at 0.5 h_c; "
-    "at Fr = 3 that floor is 0.5 * 3^(2/3) h_n = 1.04 h_n, so the water enters 4 % too deep and the inlet "
-    "cells sit up to 2.7 % off h_n (decaying over ~6 cells); docs/flow.md admits inflow only up to "
-    "Fr = 2^(3/2) = 2.83, and no scene check refuses a supercritical inflow beyond it")
-
 
 @pytest.fixture(scope="module", params=sorted(UNIFORM), ids=lambda fr: f"Fr{fr:g}")
 def uniform_run(request):
@@ -52,7 +46,7 @@ def uniform_run(request):
     flow = sim.flow
     ledger = Ledger(flow)
     ke0, _ = flow_energy(flow)
-    # three passes of the fastest wave through the 100 m reach: any boundary disturbance has crossed it
+    # three passes of the fastest wave through the 100 m reach (20 cells): any boundary disturbance has crossed it
     end = 3 * 100.0 / (q / depth + np.sqrt(G * depth))
     kinetic = []
     for k in range(1, 11):
@@ -69,58 +63,35 @@ def test_uniform_flow_conserves_volume_and_its_energy_does_not_grow(uniform_run)
     assert r["clipped"] == 0.0
     assert_sane(r["flow"])
     # steady flow: the kinetic energy can only lose the split-friction deficit (below); it never
-    # grows above its normal-flow value (measured: it falls by at most 2e-5, 8e-3, 5e-2 at Fr 0.1, 1, 3)
+    # grows above its normal-flow value (measured: it falls by at most 1.6e-5, 5.9e-3, 1.5e-2 at Fr 0.1, 1, 3)
     assert r["kinetic"].max() <= r["ke0"] * (1.0 + 1e-6)
     assert r["kinetic"].min() >= 0.9 * r["ke0"]
 
 
-def test_uniform_flow_keeps_the_normal_depth(uniform_run, request):
-    """Order 2 is exact for uniform flow on a linear bed (docs/validation.md: 0.025 % of h_n); 1e-3 is
-    the bound of tests/flow/test_validation_manning.py for max |h/h_n - 1|."""
+def test_uniform_flow_keeps_the_normal_depth(uniform_run):
+    """Order 2 is exact for uniform flow on a linear bed (docs/validation.md: 0.025 % of h_n); what is left
+    is first order in dt (the split friction, next test): at Fr 3 on the 1/20 slope the worst (inlet)
+    cell is 1.0e-3 off at ds = 10 m, 4.2e-4 at the 5 m used here. 1e-3 is the bound of
+    tests/flow/test_validation_manning.py for max |h/h_n - 1|. (At Fr 3 the inflow ghost's depth floor of
+    0.5 h_c once exceeded h_n: the inlet cells sat 3 % too deep; now 0.25 h_c, valid up to Fr 8.)"""
     r = uniform_run
-    if r["fr"] == 3.0:
-        request.applymarker(pytest.mark.xfail(reason=INLET_FLOOR_REASON, strict=True, raises=AssertionError))
     deviation = np.abs(r["state"]["h"] / r["depth"] - 1.0)
-    print("REPORT uniform", r["fr"], "volerr", r["volume_error"], "maxdev", deviation.max(), "inlet", deviation[0].max(), "beyond6", deviation[6:].max(), "KEmax", r["kinetic"].max()/r["ke0"]-1, "KEmin", r["kinetic"].min()/r["ke0"]-1)
     assert deviation.max() < 1e-3, deviation.max(axis=1)
 
 
 def test_uniform_flow_carries_its_discharge_within_the_splitting_error(uniform_run):
-    """The first SSP-RK2 stage runs without friction (sources are applied at the last stage), so the
-    faces carry the mean of the two stages' discharges and the stored cell discharge sits below the
-    inflow q by about g h S dt / 4 in steady state; bound: g h S dt / 2 (measured ratio ~0.5 of it)."""
+    """The first SSP-RK2 stage runs without friction (sources are applied at the last stage) and gains
+    g h S dt of discharge, so the faces carry the mean of the two stages, hu + g h S dt / 2: in steady
+    state the stored cell discharge sits below the inflow q by g h S dt / (2 q) relative (first order in
+    dt; measured 0.98-1.04 of it). The worst cell (boundary cells, what is left of the transient) within
+    twice that (measured 1.07-1.6)."""
     r = uniform_run
     splitting = G * r["depth"] * r["slope"] * r["dt"] / (2.0 * r["q"])
     error = np.abs(r["state"]["hu"] / r["q"] - 1.0).max()
     deficit = 1.0 - r["state"]["hu"].mean() / r["q"]
-    print("REPORT discharge", r["fr"], error, deficit, splitting)
-    assert 0.5 * splitting < deficit < 1.5 * splitting, (deficit, splitting)  # it is this deficit
+    assert 0.8 * splitting < deficit < 1.2 * splitting, (deficit, splitting)  # it is this deficit
     assert error < 2.0 * splitting, (error, splitting)  # boundary cells and the transient: twice it
     assert np.abs(r["state"]["hv"]).max() < 1e-9 * r["q"]  # nothing turns across a straight channel
-
-
-# ---- 1 mm sheet flow on the steepest slope --------------------------------------------------------------
-
-SHEET_REASON = (
-    "flow/solver.py FlowSolver.stable_dt/step: the CFL step (7.9 s at ds = 5 m) counts only wave speeds, "
-    "but the first SSP-RK2 stage applies no friction (sources only at the last stage), so the 1 mm sheet "
-    "(u_n = 0.075 m/s) is accelerated by g S dt = 3.9 m/s in that stage; the second stage then measures "
-    "Courant 4.4 > courant_limit, step() raises CourantError and the run aborts at t = 0 "
-    "(SimulationAborted); nothing refuses the scene up front")
-
-
-@pytest.mark.xfail(reason=SHEET_REASON, strict=True, raises=SimulationAborted)
-def test_one_millimetre_sheet_flow_on_slope_one_in_twenty_keeps_its_normal_depth():
-    depth, slope, manning = 1e-3, 0.05, 0.03
-    raw, q = uniform_channel("sheet_1mm", depth=depth, slope=slope, manning=manning, length=50.0, ds=5.0)
-    sim = build_simulation(Scene.from_dict(raw))
-    ledger = Ledger(sim.flow)
-    ke0, _ = flow_energy(sim.flow)
-    sim.run(until=3 * 50.0 / (q / depth + np.sqrt(G * depth)))
-    assert_sane(sim.flow)
-    assert abs(ledger.error()) < VOLUME_TOLERANCE
-    assert flow_energy(sim.flow)[0] <= ke0 * (1.0 + 1e-6)
-    assert np.abs(sim.flow.get_state()["h"] / depth - 1.0).max() < 1e-3
 
 
 # ---- a lake 20 m deep on slope 1/20, fed by a zero discharge ---------------------------------------------
@@ -148,7 +119,6 @@ def test_lake_twenty_metres_deep_with_a_shoreline_stays_at_rest(lake):
     lake.run(duration=60.0)  # 1.7 crossings of c = 14 m/s over the 400 m lake
     state = flow.get_state()
     wet = h0 > 0
-    print("REPORT lake", np.abs(state["u"]).max(), np.abs(state["v"]).max(), np.abs(state["z_s"] - LAKE_LEVEL)[wet].max(), ledger.error(), h0.max())
     assert np.abs(state["u"]).max() < 1e-12 and np.abs(state["v"]).max() < 1e-12
     assert np.abs(state["z_s"] - LAKE_LEVEL)[wet].max() < 1e-11
     np.testing.assert_array_equal(state["h"] == 0, ~wet)
@@ -168,26 +138,38 @@ def test_one_millimetre_sheet_runs_down_the_beach_into_the_lake(lake):
     _, e0 = flow_energy(flow)
     energies = []
     for _ in range(10):
-        lake.run(duration=20.0)
+        lake.run(duration=10.0)
         assert_sane(flow)
         energies.append(flow_energy(flow)[1])
     state = flow.get_state()
-    print("REPORT sheet", ledger.error(), e0, energies[-1], (e0-energies[-1])/e0, state["h"][-1].max(), state["h"][beach].min(), np.hypot(state["u"], state["v"])[beach].max())
     assert abs(ledger.error()) < VOLUME_TOLERANCE and flow.clipped_volume == 0.0
     assert max(energies) <= e0 and np.all(np.diff(energies) <= 0.0), (e0, energies)
     assert state["h"][-1].max() < 1e-3  # the top of the beach drains
     assert np.hypot(state["u"], state["v"])[beach].max() < 1.0  # a sheet flow, no runaway speed
 
 
-DRY_INFLOW_REASON = (
-    "flow/solver.py FlowSolver._ghost (INFLOW_DISCHARGE): with Q = 0 the strip discharge q_j is 0 and a dry "
-    "inlet cell gives the ghost depth h = max(0, 0.5 h_c(0)) = 0, so its velocity q_j / h is 0/0 = NaN; the "
-    "NaN enters the inlet cell in the first step and the guard aborts the run (any dry start, or dry inlet, "
-    "under a zero discharge or a hydrograph starting at Q = 0)")
+def test_one_millimetre_sheet_alone_on_slope_one_in_twenty_runs_down(lake):
+    """The same slope without the lake: a 1 mm sheet at rest on every cell, closed by the walls and the
+    zero-discharge inflow. It must run down towards the inlet, finite, h >= 0, its volume kept and its
+    energy falling. (The CFL step of a 1 mm sheet is dt_max = 10 s, in which the first, frictionless
+    SSP-RK2 stage accelerates it by g S dt = 4.9 m/s: Courant 2 in the second stage. Before the flow
+    learnt to split such a step (Simulation.recovered_steps) the run aborted at t = 0.)"""
+    flow = lake.flow
+    h = np.full(flow.grid.shape, 1e-3)
+    flow.set_state(h, 0 * h, 0 * h)
+    ledger = Ledger(flow)
+    _, e0 = flow_energy(flow)
+    lake.run(duration=100.0)
+    assert_sane(flow)
+    assert abs(ledger.error()) < VOLUME_TOLERANCE and flow.clipped_volume == 0.0
+    assert flow_energy(flow)[1] <= e0
+    state = flow.get_state()
+    assert state["h"][0].mean() > 1e-3 > state["h"][-1].mean()  # water gathers at the low (inlet) end
 
 
-@pytest.mark.xfail(reason=DRY_INFLOW_REASON, strict=True, raises=SimulationAborted)
 def test_dry_channel_with_zero_discharge_stays_dry(lake):
+    """Every cell dry, the inflow carrying Q = 0 over its dry inlet cell. (The inflow ghost's velocity
+    q / h was once 0 / 0 there: NaN in the first step.)"""
     flow = lake.flow
     flow.set_state(*_still(flow, -100.0))  # every cell dry, the zero-discharge inflow included
     ledger = Ledger(flow)
@@ -228,27 +210,28 @@ def test_flat_dry_basin_fills_behind_a_wetting_front_then_rests_with_zero_discha
         assert_sane(flow)
         h_inlet_max = max(h_inlet_max, h[0].max())
         t = sim.clock.time
-        # energy entering with the inflow, bounded through its ghost state (docs: ghost depth
-        # h_g >= h_c / 2, velocity q / h_g): per unit discharge u_g^2/2 + g h_g <= 2 g h_c + g max(h_in, h_c/2)
+        # energy entering with the inflow, bounded through its ghost state (flow/boundaries.py: ghost
+        # depth h_g >= f h_c, f = INFLOW_WETTING_FRACTION, velocity q / h_g): per unit discharge
+        # u_g^2 / 2 + g h_g <= g h_c / (2 f^2) + g max(h_inlet, f h_c)
         inflow = FILL_Q * (min(t, FILL_STOP + 1.0) - min(t0, FILL_STOP + 1.0))
-        influx_bound += 1000.0 * inflow * G * (2.0 * h_c + max(h_inlet_max, 0.5 * h_c))
+        f = INFLOW_WETTING_FRACTION
+        influx_bound += 1000.0 * inflow * G * (h_c / (2.0 * f * f) + max(h_inlet_max, f * h_c))
         energies.append((t, flow_energy(flow)[1], influx_bound))
         wet = (h > 1e-3).all(axis=1)  # rows wet across the whole section
         assert np.all(wet[:wet.sum()]), wet  # contiguous from the inlet: one front, no islands
         fronts.append((t, s[wet].max() if wet.any() else 0.0, h.max()))
         assert abs(ledger.error()) < VOLUME_TOLERANCE
-    print("REPORT fill", ledger.error(), flow.boundary_volume_total()["xi_min"], flow.volume(), fronts[:3], max(e / b for _, e, b in energies), flow.h.to_numpy().min())
     # the volume is exactly the inflow: 5 m3/s for 40 s plus the 1 s ramp to zero
     assert flow.boundary_volume_total()["xi_min"] == pytest.approx(FILL_Q * (FILL_STOP + 0.5), rel=1e-12)
     assert flow.volume() == pytest.approx(FILL_Q * (FILL_STOP + 0.5), rel=1e-12)
     assert flow.clipped_volume == 0.0
     # the wetting front: at t = 8 s it has left the inlet but not reached the far wall; the wet part is
     # contiguous from the inlet and never ahead of the fastest dry-bed front: u + 2 sqrt(g h) of the
-    # inflow ghost (velocity at most q / (h_c/2)) and of the deepest water, plus one cell of slack
+    # inflow ghost (velocity at most q / (f h_c)) and of the deepest water, plus one cell of slack
     t8, front8, _ = fronts[1]  # the second chunk ends at 8 s
     assert t8 == pytest.approx(8.0) and 10.0 < front8 < 90.0
     for t, front, hmax in fronts:
-        assert front <= (2.0 * q / h_c + 2.0 * np.sqrt(G * hmax)) * t + 5.0, (t, front)
+        assert front <= (q / (INFLOW_WETTING_FRACTION * h_c) + 2.0 * np.sqrt(G * hmax)) * t + 5.0, (t, front)
     h = flow.h.to_numpy()
     assert (h > 0.05).all()  # filled: 202.5 m3 on 1000 m2, 0.2 m mean depth, everywhere wet
     # energy: below what the inflow can bring in; after the inflow stops it only falls

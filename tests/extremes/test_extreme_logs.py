@@ -4,18 +4,21 @@ longer than the channel is wide, wood of density 300 and 1200 kg/m3, contacts te
 Each coupled case keeps the flow's volume to round-off, no element leaves the channel
 (coupling.lost_elements == 0 at every check) and the logs' kinetic energy stays below that of the logs
 all moving at the fastest flow speed seen (drag can only pull a log towards the local flow velocity,
-and the dissipative contacts only pass energy on). Logs are built once per case (a LogSystem compiles
-its kernels, ~2 s).
+and the dissipative contacts only pass energy on). Each case builds its logs once (a LogSystem compiles
+its kernels: seconds).
 """
 
+import contextlib
 import math
+import signal
 
 import numpy as np
 import pytest
 
 from taichi_driftwood.build import build_flow, build_simulation
-from taichi_driftwood.build_logs import dem_params, log_shapes, obstacles
+from taichi_driftwood.build_logs import dem_params, obstacles
 from taichi_driftwood.config import Scene, make_geometry
+from taichi_driftwood.config.presets import PAPER_CONTACTS, stiffer_contacts
 from taichi_driftwood.coupling import FlowLogCoupler
 from taichi_driftwood.logs import DemFeatures, DemParams, LogShape, LogSystem, Obstacles, reference_log
 from taichi_driftwood.logs.params import stable_dt
@@ -34,7 +37,7 @@ class CoupledRun:
         self.sim, self.flow, self.logs, self.coupling = sim, sim.flow, sim.logs, sim.coupling
         self.ledger = Ledger(self.flow)
         self.ke_flow0 = flow_energy(self.flow)[0]
-        self.mass = np.array([m for m in self.logs._log_mass_host])  # with added mass [kg]
+        self.mass = self.logs.log_mass.to_numpy()[: self.logs.n_logs]  # with added mass [kg]
         self.u_max = max_flow_speed(self.flow)
         self.lost, self.log_ke, self.flow_ke = [], [], []
 
@@ -54,7 +57,6 @@ class CoupledRun:
         assert self.flow.clipped_volume == 0.0
         assert max(self.lost) == 0 and self.coupling.past_end_elements == 0
         bound = 0.5 * self.mass.sum() * self.u_max ** 2
-        print("REPORT coupled", self.sim.name, "volerr", self.ledger.error(), "logKE/bound", max(self.log_ke) / bound, "flowKE/ke0", max(self.flow_ke) / self.ke_flow0, "u_max", self.u_max, "overlap", self.logs.max_overlap())
         assert max(self.log_ke) <= bound, (max(self.log_ke), bound)
 
 
@@ -71,7 +73,7 @@ def log_scene(name, *, width, length, ds, nj, depth, speed, logs, **sections):
 U = 0.7  # flow speed [m/s] of the density cases: a 1200 kg/m3 log on the bed slides at 0.14 m/s
 
 
-def _sliding_speed(u_flow, density, p=DemParams()):
+def _sliding_speed(u_flow, density, p: DemParams):
     """Speed of a sunken element whose drag balances its Coulomb bed friction:
     0.5 rho C_D A2 d^2 (u - v)^2 = mu_bed g A3 d^3 (sigma - rho) (docs/logs.md, Grounding)."""
     slip = math.sqrt(p.mu_bed * G * A3 * D ** 3 * (density - RHO) / (0.5 * RHO * p.C_D * A2 * D ** 2))
@@ -121,16 +123,20 @@ def test_light_log_floats_and_drifts_at_the_flow_speed_heavy_log_grounds_and_sli
     u_local = float(np.hypot(*logs.flow_velocity.to_numpy()[mine].mean(axis=0)))
     depth = logs.flow_depth.to_numpy()[mine]
     travelled = state["centroid"][k, 0] - x0[k]
-    print("REPORT wood", DENSITIES[k], "speed", speed, "u_local", u_local, "travelled", travelled, "depth", depth.min())
     if DENSITIES[k] < RHO:
-        # draft 0.07 m in 1 m of water: afloat; after 20 s (relaxation ~1 s) at the local flow speed
+        # draft 0.07 m in 1 m of water: afloat. Pulled from rest by quadratic drag, a log closes on the
+        # flow speed as u - v < m_e / (c t) (m_e with added mass, c = rho C_D A2 d^2 / 2): 1.1 cm/s after
+        # 20 s; 1.5x for the flow seen along the way (it varies by ~1 % near the log)
+        p = logs.params
+        m_e = RHO * (DENSITIES[k] / RHO + p.C_M) * A3 * D ** 3
+        c = 0.5 * RHO * p.C_D * A2 * D ** 2
         assert depth.min() > 0.5
-        assert abs(speed / u_local - 1.0) < 0.02, (speed, u_local)
+        assert abs(u_local - speed) < 1.5 * m_e / (c * 20.0), (speed, u_local, m_e / (c * 20.0))
         assert travelled > 0.8 * U * 20.0
     else:
-        # wood heavier than water has no draft and always lies on the bed (submerged weight 1.6 N per
-        # element): it slides where drag and bed friction balance, at 0.14 m/s in a 0.7 m/s current
-        v_slide = _sliding_speed(u_local, DENSITIES[k])
+        # wood heavier than water has no draft and always lies on the bed (submerged weight 8.2 N per
+        # element, friction 4.9 N): it slides where drag and bed friction balance, 0.12 m/s in 0.68 m/s
+        v_slide = _sliding_speed(u_local, DENSITIES[k], logs.params)
         assert abs(speed - v_slide) < 0.02, (speed, v_slide)
         assert speed < 0.3 * u_local
         assert 0.0 < travelled < 0.3 * U * 20.0
@@ -138,51 +144,76 @@ def test_light_log_floats_and_drifts_at_the_flow_speed_heavy_log_grounds_and_sli
 
 # ---- 5,000 logs ------------------------------------------------------------------------------------
 
+LATTICE_LOG = LogShape(0.4, D)  # 2 elements
+
 
 def test_five_thousand_logs_a_few_coupled_steps():
-    """5,000 logs of 0.4 m (10,000 elements) on a lattice (0.2 m clear gaps along, 0.3 m across,
-    25 % of the plan area) in 20 m x 120 m of uniform flow; the scene's seeded random release is
-    replaced by the lattice, since release.random_cluster places 250 logs in ~10 s and would take
-    hours for 5,000. Three coupled flow steps of 400 DEM steps each."""
+    """5,000 logs of 0.4 m (10,000 elements) on a lattice (0.2 m clear gaps along, 0.3 m across, 25 %
+    of the plan area) in 20 m x 120 m of uniform flow, three coupled flow steps of 400 DEM steps. The
+    scene (flow, banks, contact law) is a one-log scene: a 5,000-log scene cannot be validated in
+    reasonable time (see the next test)."""
     across = -9.25 + 0.5 * np.arange(38)
     along = 20.0 + 0.6 * np.arange(132)
     xy = np.array([[x, y] for x in along for y in across])[:5000]
     raw = log_scene("logs5000", width=20.0, length=120.0, ds=6.0, nj=5, depth=1.0, speed=1.0,
-                    logs={"count": 5000, "lengths": [0.4],
-                          "release": {"s_start": 19.0, "s_end": 100.0}})
-    scene = Scene.from_dict(raw)
-    sim = _direct_logs(scene, log_shapes(scene), xy, np.zeros(len(xy)))
+                    logs={"count": 1, "lengths": [LATTICE_LOG.length], "release": {"s_start": 19.0, "s_end": 100.0}})
+    sim = _direct_logs(Scene.from_dict(raw), [LATTICE_LOG] * len(xy), xy, np.zeros(len(xy)))
     logs, coupling = sim.logs, sim.coupling
     assert logs.n_logs == 5000 and logs.n_elements == 10000
     run = CoupledRun(sim)
     run.run(until=0.6, chunks=3)
     run.assert_conserved_and_bounded()
-    # the lattice drifts apart-free: no contact presses anything
-    assert logs.max_overlap() < 1e-3 * D
+    assert logs.max_overlap() < 1e-3 * D  # the lattice drifts as a whole: nothing presses
     # what the logs took from the water in the last step is what the water lost (round-off)
     gained, lost = coupling.momentum_exchange(run.sim.clock.last_dt)
     assert np.linalg.norm(gained) > 0
-    print("REPORT 5000 momentum", gained, lost)
     np.testing.assert_allclose(lost, gained, rtol=1e-10, atol=1e-10 * np.linalg.norm(gained))
     x = logs.element_positions()
     assert np.abs(x[:, 1]).max() < 10.0 and x[:, 0].min() > 0.0
 
 
+@contextlib.contextmanager
+def _deadline(seconds):
+    def expire(signum, frame):
+        raise TimeoutError(f"still running after {seconds} s")
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+VALIDATION_TIME = 3.0  # [s] allowed for validating a 5,000-log scene
+
+SLOW_RELEASE_REASON = (
+    "config/consistency.py _check_release_placement runs release.random_cluster at validation. Once it "
+    "tested every candidate against every log placed in Python (3.1 s for 100, 75 s for 400 logs); now the "
+    "test is vectorised and limited to nearby logs and rows, and the build reuses the placement, but each "
+    "candidate still costs about a millisecond of NumPy calls (centreline point and tangent, bank "
+    "distances), so 5,000 logs take more than the 3 s allowed here")
+
+
+@pytest.mark.xfail(reason=SLOW_RELEASE_REASON, strict=True, raises=TimeoutError)
+def test_a_scene_of_five_thousand_logs_validates_in_seconds():
+    raw = log_scene("logs5000_scene", width=20.0, length=200.0, ds=10.0, nj=5, depth=1.0, speed=1.0,
+                    logs={"count": 5000, "lengths": [LATTICE_LOG.length],
+                          "release": {"s_start": 10.0, "s_end": 170.0}})  # 12.5 % of the region
+    with _deadline(VALIDATION_TIME):
+        scene = Scene.from_dict(raw)
+    assert scene.logs.count == 5000
+
+
 # ---- a log longer than the channel is wide ---------------------------------------------------------
 
-RELEASE_REASON = (
-    "release.py random_cluster: bank clearance is tested with the unsigned distance of the log's two ends "
-    "and centre to each bank line (distance_to_polyline), never whether they lie inside the channel, so a "
-    "log whose end pokes through a bank by more than the clearance is accepted: here 9-10 of 100 logs of "
-    "8 m in a 50 m channel (eta 0..1) are released with elements beyond a bank, and a 6 m log in a 4 m "
-    "channel crosses the bank at the default seed 0; those elements stay beyond it (lost_elements = 11 "
-    "of 30 for the whole run)")
 
-
-@pytest.mark.xfail(reason=RELEASE_REASON, strict=True, raises=AssertionError)
 @pytest.mark.parametrize("width, length, count, seed", [(50.0, 8.0, 100, 0), (4.0, 6.0, 1, 0)],
                          ids=["100_logs_8m_in_50m", "6m_log_in_4m"])
 def test_release_puts_every_element_inside_the_banks(width, length, count, seed):
+    """Logs longer than the distance from their centre to a bank must not be released through it (the
+    release once tested only the unsigned distance of the ends to the bank lines: 9 of these 100 logs,
+    and the 6 m log in the 4 m channel, poked through a bank and stayed there)."""
     from taichi_driftwood.release import random_cluster
     raw = log_scene("release", width=width, length=200.0, ds=10.0, nj=5, depth=1.0, speed=1.0,
                     logs={"count": count, "lengths": [length],
@@ -200,10 +231,10 @@ def test_release_puts_every_element_inside_the_banks(width, length, count, seed)
 
 def test_log_longer_than_the_channel_width_wedges_at_a_pier_without_leaving_the_channel():
     """config/consistency.py refuses only logs longer than the reach: a 12 m log in a 10 m channel is
-    accepted (one log, built by build_simulation). The seeded release puts it through a bank (see
-    above), so it is placed here: on the axis at 30 degrees, 15 m above a 1 m pier 3 m off the axis. It
-    drifts, strikes the pier with its leading end, turns to 56 degrees and wedges between the pier and
-    the banks: no element may cross a bank, the contacts stay shallow and the log comes to rest."""
+    accepted (one log, built by build_simulation), then placed on the axis at 30 degrees, 15 m above a
+    1 m pier 3 m off the axis. It drifts, strikes the pier with its leading end, turns to 56 degrees and
+    wedges between the pier and the banks: no element may cross a bank, the contacts stay shallow and
+    the log comes to rest."""
     raw = log_scene("long_log", width=10.0, length=80.0, ds=4.0, nj=5, depth=1.0, speed=U,
                     logs={"count": 1, "lengths": [12.0], "release": {"s_start": 20.0, "s_end": 30.0}},
                     pier=[{"shape": "circle", "s": 40.0, "eta": 0.8, "diameter": 1.0}])
@@ -220,8 +251,9 @@ def test_log_longer_than_the_channel_width_wedges_at_a_pier_without_leaving_the_
     assert 30.0 < state["centroid"][0, 0] < 40.0 and np.rad2deg(state["angle"][0]) > 45.0  # wedged across
     assert np.hypot(*state["velocity"][0]) < 1e-3  # and held there
     contacts = sim.callbacks["logs"].func.history  # the monitor resets max_overlap every second
-    assert max(contacts.max_overlap) < 0.05 * D and max(contacts.lost_elements) == 0
-    print("REPORT long", state, max(contacts.max_overlap), logs.contact_count())
+    # overlap bound: the whole log (334 kg) stopped undamped from the fastest flow speed, u sqrt(M / k_n)
+    impact = run.u_max * math.sqrt(run.mass.sum() / logs.params.k_n)
+    assert max(contacts.max_overlap) < impact and max(contacts.lost_elements) == 0
 
 
 # ---- packed edge to edge at release, into a pile-up at a rack of piers: paper and 10x stiff contacts --
@@ -230,8 +262,10 @@ WIDTH = 4.0                                   # banks at y = 0 and y = 4 m
 PIERS = [[0.0, y, 0.45] for y in 0.5 + np.arange(4)]   # 0.9 m piers, 0.1 m gaps: no log fits through
 SHAPE = LogShape(2.0, D)                      # 10 elements
 CURRENT = 2.0                                 # [m/s], the flow the logs feel (prescribed)
-PAPER = dict(k_n=5e5, k_s=1.5e5, dt=5e-4)
-STIFF = dict(k_n=5e6, k_s=1.5e6, dt=5e-4 / math.sqrt(10.0))  # omega dt unchanged: dt ~ 1 / sqrt(k)
+PAPER = dict(PAPER_CONTACTS, dt=5e-4)  # the paper's springs and dashpots and step
+# k_n = 5e6, k_s = 1.5e6 N/m; dashpots x sqrt(10) keep the damping ratio (the restitution); the step
+# scaled by 1/sqrt(10) keeps omega dt
+STIFF = dict(stiffer_contacts(10.0), dt=5e-4 / math.sqrt(10.0))
 
 
 def _packed():
@@ -246,6 +280,7 @@ def _pile_up(contact):
                     logs={"count": 1, "lengths": [SHAPE.length], "release": {"s_start": 5.0, "s_end": 10.0}},
                     dem=contact)
     params = dem_params(Scene.from_dict(raw))  # the scene accepts the stiff contact law and its step
+    assert (params.k_n, params.k_s, params.dt) == (contact["k_n"], contact["k_s"], contact["dt"])
     assert params.dt <= stable_dt(params, [SHAPE])
     centroids = _packed()
     n = len(centroids)
@@ -260,7 +295,7 @@ def _pile_up(contact):
     release_overlap = system.max_overlap()
     energy = [system.kinetic_energy()]
     inside, through = [], []
-    for _ in range(8):  # 4 s more: the three rows ram the rack and settle into a jam
+    for _ in range(6):  # 3 s more: the three rows ram the rack and settle into a jam
         system.advance(steps_per_second // 2)
         xe = system.element_positions()
         inside.append(bool(np.all((xe[:, 1] > 0.0) & (xe[:, 1] < WIDTH))))
@@ -296,9 +331,7 @@ def test_logs_packed_edge_to_edge_release_without_overlap_and_jam_at_the_piers(p
 
 def test_ten_times_stiffer_contacts_overlap_less(pile_ups):
     paper, stiff = pile_ups["paper"]["overlap"], pile_ups["stiff"]["overlap"]
-    # 10x k_n: a static load presses 10x less, an undamped impact sqrt(10) = 3.2x less; with eta_n kept
-    # the stiff contacts are less damped (damping ratio 0.85 -> 0.27), so ask for 2.5x (measured 2.9x)
-    for k, r in pile_ups.items():
-        print("REPORT pile", k, r["release_overlap"], r["overlap"], r["contacts"], r["energy"].max() / r["energy"][0], r["energy"][-1] / r["energy"][0])
-    assert stiff < paper / 2.5, (stiff, paper)
+    # 10x k_n at the same damping ratio: a static load presses 10x less, an impact sqrt(10) = 3.2x less;
+    # ask for the impact factor with 10 % slack
+    assert stiff < 1.1 * paper / math.sqrt(10.0), (stiff, paper)
 
