@@ -1,10 +1,8 @@
 """Where the wall time of a coupled run goes: DEM substeps, flow steps, coupling, guards, output.
 
-    python benchmarks/profile_coupled.py bend --until 200 --window 20 --threads 2
-    python benchmarks/profile_coupled.py bend --checkpoint results/bend.checkpoint.h5 --window 20
+    PYTHONPATH=. python benchmarks/profile_coupled.py bend --until 160 --window 20 --threads 2
 
-Runs the scene (with its result file and checkpoints, as ``run`` does) to ``--until`` seconds (or
-starts from a checkpoint), then times ``--window`` more simulated seconds with every stage wrapped
+Runs the scene (with its result file and checkpoints, as ``run`` does) to ``--until`` seconds, then times ``--window`` more simulated seconds with every stage wrapped
 in a timer that synchronises Taichi first (``ti.sync``), so each kernel's time lands in its stage.
 Prints seconds and shares per stage and the DEM throughput (element-steps per second).
 """
@@ -38,7 +36,6 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("scene", nargs="?", default="bend")
     p.add_argument("--until", type=float, default=200.0, help="simulated time reached before the window [s]")
-    p.add_argument("--checkpoint", help="start from this checkpoint instead (its scene must be SCENE)")
     p.add_argument("--window", type=float, default=20.0, help="simulated seconds profiled")
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--preset", help="[numerics] preset (default: the scene's)")
@@ -51,18 +48,14 @@ def main():
     scene = Scene.from_toml(find_scene(args.scene), overrides=overrides)
     runtime.init("cpu", scene.runtime.precision, args.threads)
     from taichi_driftwood.build import add_output, build_simulation
-    from taichi_driftwood.checkpoint import restore_checkpoint
     print(machine_line("cpu", scene.runtime.precision, args.threads))
 
     out = tempfile.mkdtemp(prefix="profile_coupled_")
     sim = build_simulation(scene)
-    result = add_output(sim, out, resume=False)
-    if args.checkpoint:
-        restore_checkpoint(sim, args.checkpoint)
-    else:
-        start = time.perf_counter()
-        sim.run(until=args.until)
-        print(f"reached t = {sim.clock.time:g} s in {time.perf_counter() - start:.1f} s wall")
+    result = add_output(sim, out)
+    start = time.perf_counter()
+    sim.run(until=args.until)
+    print(f"reached t = {sim.clock.time:g} s in {time.perf_counter() - start:.1f} s wall")
 
     totals = collections.Counter()
     coupling, logs, flow = sim.coupling, sim.logs, sim.flow
