@@ -99,8 +99,9 @@ PRESET_DOCS: dict[str, str] = {
         "displacement."),
     "paper": (
         "The paper's numerics: cells about 5 m x 1 m (50 across, aspect 5), dt = 5e-4 s, its contact "
-        "constants; second order at Courant 0.45 (the paper does not say). Its jams overlap by up to "
-        "1.14 d in the forest scene, which the dem.overlap_limit guard (1 d) stops."),
+        "constants; second order at Courant 0.45 (the paper does not say). With these springs the "
+        "forest jam overlapped by 1.14 d on balanced's grid, beyond the dem.overlap_limit guard (1 d); "
+        "the bend's 20-minute run peaks at 0.69 d."),
     "fine": (
         "The reference the benchmark measures errors against: each knob a step beyond balanced and "
         "paper. 50 cells across and aspect 2.5 (2.5 m x 1 m on the bend: 4 times balanced's cells), "
