@@ -78,7 +78,7 @@ def _check_restart(args, scene, path) -> None:
     """Before anything is compiled: the checkpoint reads, is of this scene, and leaves time to run."""
     from .checkpoint import CheckpointError, check_same_scene, read_checkpoint
     try:
-        _, attrs = read_checkpoint(args.restart)
+        _, attrs = read_checkpoint(args.restart, state=False)
         check_same_scene(scene, attrs["scene"], args.restart)
     except CheckpointError as err:
         raise UserError(str(err)) from None

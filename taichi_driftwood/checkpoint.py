@@ -48,8 +48,9 @@ def save_checkpoint(sim, path: str | Path) -> Path:
     return path
 
 
-def read_checkpoint(path: str | Path) -> tuple[dict, dict]:
-    """(state, attributes) of a checkpoint file; refuses a file of another checkpoint version."""
+def read_checkpoint(path: str | Path, state: bool = True) -> tuple[dict | None, dict]:
+    """(state, attributes) of a checkpoint file; refuses a file of another checkpoint version.
+    ``state=False`` reads the attributes only (state None): the cheap check before a restart."""
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"checkpoint {str(path)!r}: no such file")
@@ -63,7 +64,7 @@ def read_checkpoint(path: str | Path) -> tuple[dict, dict]:
             raise CheckpointError(f"checkpoint {str(path)!r} has checkpoint version {version}; this taichi_driftwood "
                                   f"{__version__} reads version {CHECKPOINT_VERSION}")
         attrs = {k: _python(v) for k, v in f.attrs.items()}
-        return _read_tree(f["state"]), attrs
+        return (_read_tree(f["state"]) if state else None), attrs
 
 
 def restore_checkpoint(sim, path: str | Path) -> dict:
