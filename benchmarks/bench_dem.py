@@ -72,7 +72,7 @@ def profile(system, steps: int, repeats: int) -> dict[str, float]:
             system.relist_now[None] = 1
             system.hash.rebin(system.position, system.relist_now)
             for i in range(n):
-                system.list_neighbours(i)
+                system.list_neighbours(i, True)
 
     @ti.kernel
     def obstacle_search(k: ti.i32):
@@ -87,9 +87,14 @@ def profile(system, steps: int, repeats: int) -> dict[str, float]:
     def forces(k: ti.i32):
         ti.loop_config(serialize=True)
         for _ in range(k):
+            for i in range(n):   # the serial loop's pair-once form: reactions scattered upward
+                system.force[i] = ti.Vector([0.0, 0.0])
+                system.torque[i] = 0.0
+                system.n_element_contacts[i] = 0
             for i in range(n):
-                contact, torque, deepest = system.contact_forces(i, 1)
+                contact, torque, deepest = system.contact_forces(i, 1, True)
                 system.force[i] = contact + system.fluid_and_bed_forces(i)
+                system.torque[i] = torque
 
     @ti.kernel
     def rigid(k: ti.i32):

@@ -185,7 +185,12 @@ class Simulation:
 
     def time_step(self) -> None:
         """One step: the CFL step, never exceeded, shortened to land exactly on the next scheduled time."""
-        dt = self.stable_dt()
+        try:
+            dt = self.stable_dt()
+        except FloatingPointError as err:   # a non-finite state: the guard names the cell, else say so
+            if "guard" in self.callbacks:
+                self.callbacks["guard"].func(self)
+            raise SimulationAborted(f"t = {self.clock.time:.6g} s, iteration {self.clock.iteration}: {err}") from None
         if not (dt > 0 and math.isfinite(dt)):
             raise SimulationAborted(f"t = {self.clock.time:.6g} s, iteration {self.clock.iteration}: "
                                     f"the stable time step is {dt!r}")

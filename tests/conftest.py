@@ -1,8 +1,18 @@
-"""Taichi is initialised once per test session, on the cpu arch in f64, 2 threads (reproducible)."""
+"""Taichi is initialised once per test session, on the cpu arch in f64, 2 threads (reproducible).
+
+The tests compile with Taichi's advanced IR optimisations off (TI_ADVANCED_OPTIMIZATION=0, also
+inherited by the CLI subprocesses the tests start): every scene compiles its own kernels, and this
+makes compiling about 3x faster while the kernels run 15-30 % slower (docs/performance.md,
+"Compile time"). The same program is compiled either way; runs outside the tests keep the default.
+"""
+
+import os
 
 import pytest
 
-from taichi_driftwood import runtime
+os.environ.setdefault("TI_ADVANCED_OPTIMIZATION", "0")
+
+from taichi_driftwood import runtime  # noqa: E402
 
 
 @pytest.fixture(scope="session", autouse=True)

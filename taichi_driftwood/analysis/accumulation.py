@@ -113,21 +113,39 @@ class AccumulationTracker:
         return float((self.caught_by >= 0).sum()) / n if n else 0.0
 
 
+# the cell offsets that visit every pair of neighbouring cells once: the cell itself and 4 of its 8 neighbours
+HALF_STENCIL = ((0, 0), (1, -1), (1, 0), (1, 1), (0, 1))
+
+
 def _touching_logs(xy, rad, owner, gap) -> dict[int, set[int]]:
-    """Pairs of different logs whose elements touch, by binning elements in cells of the largest
-    contact distance (linear in the number of elements)."""
+    """Pairs of different logs whose elements touch (surface gap below ``gap``): elements binned in
+    cells of the largest contact distance and sorted by cell, each pair of neighbouring cells visited
+    once, all in NumPy (linear in the number of elements)."""
     reach = 2.0 * float(rad.max()) + gap
-    keys = np.floor(xy / reach).astype(np.int64)
-    bins: dict[tuple[int, int], list[int]] = {}
-    for idx, (kx, ky) in enumerate(map(tuple, keys)):
-        bins.setdefault((kx, ky), []).append(idx)
+    cells = np.floor(xy / reach).astype(np.int64)
+    cells -= cells.min(axis=0) - 1          # every cell and its neighbours >= 0
+    stride = int(cells[:, 1].max()) + 2
+    key = cells[:, 0] * stride + cells[:, 1]
+    order = np.argsort(key, kind="stable")
+    sorted_key = key[order]
+    pairs_a, pairs_b = [], []
+    for dx, dy in HALF_STENCIL:
+        target = key + dx * stride + dy
+        lo = np.searchsorted(sorted_key, target, side="left")
+        hi = np.searchsorted(sorted_key, target, side="right")
+        counts = hi - lo
+        a = np.repeat(np.arange(len(key)), counts)
+        b = order[np.repeat(lo - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())]
+        if (dx, dy) == (0, 0):
+            keep = a < b                     # the same cell: each pair once
+            a, b = a[keep], b[keep]
+        pairs_a.append(a)
+        pairs_b.append(b)
+    a, b = np.concatenate(pairs_a), np.concatenate(pairs_b)
+    touching = (owner[a] != owner[b]) & (np.hypot(*(xy[a] - xy[b]).T) - rad[a] - rad[b] < gap)
+    logs = np.unique(np.stack([owner[a][touching], owner[b][touching]], axis=1), axis=0)
     pairs: dict[int, set[int]] = {}
-    for (kx, ky), members in bins.items():
-        near = [m for dx in (-1, 0, 1) for dy in (-1, 0, 1) for m in bins.get((kx + dx, ky + dy), ())]
-        a = np.asarray(members)
-        b = np.asarray(near)
-        d = np.hypot(*(xy[a][:, None, :] - xy[b][None, :, :]).transpose(2, 0, 1)) - rad[a][:, None] - rad[b][None, :]
-        ia, ib = np.nonzero((d < gap) & (owner[a][:, None] != owner[b][None, :]))
-        for la, lb in zip(owner[a][ia], owner[b][ib]):
-            pairs.setdefault(int(la), set()).add(int(lb))
+    for la, lb in logs.tolist():
+        pairs.setdefault(la, set()).add(lb)
+        pairs.setdefault(lb, set()).add(la)
     return pairs

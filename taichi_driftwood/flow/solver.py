@@ -229,8 +229,9 @@ class FlowSolver:
         try:
             pieces = self._advance_split(0.5 * dt, self.params.max_halvings - 1)
         except CourantError:
-            self.set_conserved(*start[:3], start_time)
-            self.ledger, self.max_courant = VolumeLedger.from_dict(start[3]), start[4]
+            for field, array in zip((self.h, self.hu, self.hv), start[:3]):
+                field.from_numpy(array)   # as it was, even when not finite (the guard names the cell)
+            self.time, self.ledger, self.max_courant = start_time, VolumeLedger.from_dict(start[3]), start[4]
             raise CourantError(f"step(dt={dt:g} s) at t={start_time:g} s: the Courant number exceeds courant_limit "
                                f"{self.params.courant_limit:g} even in steps of dt/{2 ** self.params.max_halvings}; "
                                f"state restored") from None
@@ -725,6 +726,8 @@ class FlowSolver:
                 if on_side:
                     ghost = self._ghost_value(side, k)
                     rate = ti.max(rate, self._rate(i, j, ghost[0], ghost[2], ghost[3]))
+        if ti.math.isnan(rate):   # max and atomic_max drop a NaN: make a non-finite state fail the CFL test
+            rate = ti.math.inf
         return rate
 
     def _discharges(self, t: float):

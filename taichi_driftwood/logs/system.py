@@ -6,7 +6,8 @@ from it, and the contact springs. One DEM step is, in the order of the equations
 
     relist neighbours              Verlet lists from the hashed cells (neighbours.py), only once an
                                    element has moved half the skin since the last listing
-    contact_forces                 Eq. 4 with other logs and obstacles, gathered per element
+    contact_forces                 Eq. 4 with other logs and obstacles, gathered per element (parallel
+                                   loop) or each pair once with its reaction scattered (serial loop)
     drag, bed friction             Eq. 1 and grounding, added to the element force
     rigid_correction               Eqs. 5-8, then Eq. 9 for the log as a whole (exact shape)
 
@@ -121,7 +122,8 @@ class LogSystem:
         self.draft = ti.field(float, n)                    # draft when afloat [m]
         self.afloat_wet_fraction = ti.field(float, n)      # wetted frontal fraction when afloat
         # Verlet lists: elements of other logs within r_i + r_j + skin when listed, ascending, each
-        # with the springs (e_n, e_s) [N] of its contact (zero while apart)
+        # with the springs (e_n, e_s) [N] of its contact (zero while apart); the serial loop keeps
+        # half lists (partners j > i only, see element_forces)
         self.neighbour = ti.field(ti.i32, (n, listed))
         self.n_neighbours = ti.field(ti.i32, n)
         self.neighbour_spring = ti.Vector.field(2, float, (n, listed))
@@ -174,10 +176,12 @@ class LogSystem:
 
     # ---------------------------------------------------------------- the step
     @ti.func
-    def list_neighbours(self, i):
+    def list_neighbours(self, i, pair_once: ti.template()):
         """Verlet list of element i: the elements of other logs within r_i + r_j + skin, from the
-        3 x 3 hashed cells, in ascending order (deterministic sums). The springs of the contacts on
-        the old list are kept aside and carried to the new one (a merge of two ascending lists)."""
+        3 x 3 hashed cells, in ascending order (deterministic sums); with ``pair_once`` only those
+        j > i (a half list: each pair is listed, and its springs kept, by its lower element). The
+        springs of the contacts on the old list are kept aside and carried to the new one (a merge
+        of two ascending lists)."""
         kept = 0
         for s in range(self.n_neighbours[i]):
             spring = self.neighbour_spring[i, s]
@@ -189,6 +193,9 @@ class LogSystem:
                 else:
                     ti.atomic_add(self.contact_overflow[None], 1)
         x, r, log, home = self.position[i], self.radius[i], self.log_of[i], self.hash.cell[i]
+        lowest = -1          # partners j > lowest are listed: all, or with pair_once only j > i
+        if ti.static(pair_once):
+            lowest = i
         n = 0
         if ti.static(self.features.log_contacts):
             for neighbour in ti.static(range(NEIGHBOUR_CELLS)):
@@ -196,7 +203,7 @@ class LogSystem:
                 b = bucket_of(c, self.hash.mask)
                 for k in range(self.hash.bucket_size(b)):
                     j = self.hash.items[b, k]
-                    if self.log_of[j] != log:
+                    if self.log_of[j] != log and j > lowest:
                         gap = self.position[j] - x
                         reach = r + self.radius[j] + self.skin
                         # the cell test drops a duplicate from two of the 3 x 3 cells sharing a bucket
@@ -268,15 +275,24 @@ class LogSystem:
         return contact_force_on_element(f, normal), f[1], new_spring
 
     @ti.func
-    def contact_forces(self, i, slot):
+    def contact_forces(self, i, slot, pair_once: ti.template()):
         """Eq. 4 and Eq. 3: sum over element i's contacts (listed neighbours that overlap, in
         ascending order, then obstacles) of the spring-dashpot force and of its torque about i's
-        centre; springs updated in place. Returns (force, torque, largest overlap)."""
+        centre; springs updated in place. Returns (force, torque, largest overlap).
+
+        ``pair_once`` (serial loop, half lists): the sums start from what the lower partners
+        k < i already put into force[i] and torque[i], and each pair (i, j > i) is evaluated once,
+        its reaction put into force[j], torque[j]. Partners then enter every sum in ascending
+        order, as in the gathered form, and the reaction is the exact negation of what j would
+        compute: both forms give the same sums, bit for bit without fast-math (TI_FAST_MATH=0;
+        with it the compiler may reassociate the two kernels differently, round-off apart)."""
         x, r, u, w = self.position[i], self.radius[i], self.velocity[i], self.spin[i]
         total = ti.Vector([0.0, 0.0])
         torque = 0.0
         deepest = 0.0
         touching = 0
+        if ti.static(pair_once):
+            total, torque, touching = self.force[i], self.torque[i], self.n_element_contacts[i]
         for s in range(self.n_neighbours[i]):
             j = self.neighbour[i, s]
             gap = self.position[j] - x
@@ -295,6 +311,11 @@ class LogSystem:
                 torque -= arm * f_s
                 deepest = ti.max(deepest, overlap)
                 touching += 1
+                if ti.static(pair_once):   # the reaction on j (Newton's third law)
+                    self.force[j] -= force
+                    self.torque[j] -= (self.radius[j] - 0.5 * overlap) * f_s
+                    self.n_element_contacts[j] += 1
+                    self.overlap_peak[j] = ti.max(self.overlap_peak[j], overlap)
             else:
                 self.neighbour_spring[i, s] = ti.Vector([0.0, 0.0])
         if ti.static(self.obstacles.count > 0):
@@ -309,9 +330,15 @@ class LogSystem:
                 deepest = ti.max(deepest, overlap)
             touching += self.n_obstacle_contacts[slot, i]
         self.n_element_contacts[i] = touching - self.n_obstacle_contacts[slot, i]
+        if not ti.static(pair_once):   # with pair_once, j > i may still add: counted after the loop
+            self.count_contact_overflow(i, slot)
+        return total, torque, deepest
+
+    @ti.func
+    def count_contact_overflow(self, i, slot):
+        touching = self.n_element_contacts[i] + self.n_obstacle_contacts[slot, i]
         if touching > self.params.contact_capacity:
             ti.atomic_add(self.contact_overflow[None], touching - self.params.contact_capacity)
-        return total, torque, deepest
 
     @ti.func
     def fluid_and_bed_forces(self, i):
@@ -333,23 +360,34 @@ class LogSystem:
         return total
 
     @ti.func
-    def element_forces(self):
-        """Per element (gathered, no float atomics): neighbours relisted when due, obstacle contacts
-        found with their springs, Eq. 4 contact forces and Eq. 3 torques, Eq. 1 drag and bed friction."""
+    def element_forces(self, pair_once: ti.template()):
+        """Per element: neighbours relisted when due, obstacle contacts found with their springs,
+        Eq. 4 contact forces and Eq. 3 torques, Eq. 1 drag and bed friction. Gathered (each pair
+        evaluated by both elements, no float atomics: any loop order gives the same sums) or, with
+        ``pair_once`` in a serial loop, each pair once with its reaction scattered (half the
+        contact work, the same sums)."""
         old = self.parity[None]
         new = 1 - old
+        if ti.static(pair_once):
+            for i in range(self.n_elements):
+                self.force[i] = ti.Vector([0.0, 0.0])
+                self.torque[i] = 0.0
+                self.n_element_contacts[i] = 0
         for i in range(self.n_elements):
             if self.relist_now[None] != 0:
-                self.list_neighbours(i)
+                self.list_neighbours(i, pair_once)
             if ti.static(self.obstacles.count > 0):
                 if self.near_obstacles[i] != 0:
                     self.find_obstacle_contacts(i, old, new)
                 else:
                     self.n_obstacle_contacts[new, i] = 0
-            contact, torque, deepest = self.contact_forces(i, new)
+            contact, torque, deepest = self.contact_forces(i, new, pair_once)
             self.force[i] = contact + self.fluid_and_bed_forces(i)
             self.torque[i] = torque
             self.overlap_peak[i] = ti.max(self.overlap_peak[i], deepest)
+        if ti.static(pair_once):
+            for i in range(self.n_elements):
+                self.count_contact_overflow(i, new)
 
     @ti.func
     def place_elements(self, l, R):
@@ -393,10 +431,10 @@ class LogSystem:
                 self.relist_next[None] = 1
 
     @ti.func
-    def step(self):
-        """One DEM step."""
+    def step(self, pair_once: ti.template()):
+        """One DEM step (``pair_once``: only inside a serialized loop, see :meth:`element_forces`)."""
         self.hash.rebin(self.position, self.relist_now)
-        self.element_forces()
+        self.element_forces(pair_once)
         self.rigid_correction()
         self.parity[None] = 1 - self.parity[None]
         self.relist_now[None] = self.relist_next[None]
@@ -407,12 +445,12 @@ class LogSystem:
         """n DEM steps in one launch, the steps serialized (small systems on the cpu)."""
         ti.loop_config(serialize=True)
         for _ in range(n_substeps):
-            self.step()
+            self.step(True)
 
     @ti.kernel
     def _advance_parallel(self):
         """One DEM step, each stage parallel (large systems, gpu)."""
-        self.step()
+        self.step(False)
 
     def advance(self, n_substeps: int = 1):
         """Run ``n_substeps`` DEM steps of ``params.dt``; raises if a capacity overflowed. The

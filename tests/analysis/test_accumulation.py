@@ -59,3 +59,22 @@ def test_rectangular_pier_gap():
     pier = Catcher("pier", np.array([[0.0, 0.0]]), half_size=(2.0, 0.5), angle_deg=90.0)
     pts = np.array([[0.0, 2.5], [1.0, 0.0], [0.6, 0.0]])
     np.testing.assert_allclose(pier.gap(pts, np.full(3, 0.1)), [0.4, 0.4, 0.0], atol=1e-12)
+
+
+def test_touching_logs_matches_all_pairs():
+    """The binned, vectorised pair search finds exactly the log pairs an all-pairs search finds,
+    including pairs that straddle cells and negative coordinates."""
+    from taichi_driftwood.analysis.accumulation import _touching_logs
+
+    rng = np.random.default_rng(3)
+    logs = [_log(*rng.uniform(-6.0, 6.0, 2), rng.choice([8.0, 10.0, 12.0]), rng.uniform(0, 180)) for _ in range(40)]
+    xy = np.concatenate(logs)
+    owner = np.concatenate([np.full(len(l), k) for k, l in enumerate(logs)])
+    rad = 0.5 * D * rng.uniform(0.8, 1.2, len(xy))
+    gap = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)) - rad[:, None] - rad[None, :]
+    ia, ib = np.nonzero((gap < 0.05) & (owner[:, None] != owner[None, :]))
+    expected: dict[int, set[int]] = {}
+    for a, b in zip(owner[ia].tolist(), owner[ib].tolist()):
+        expected.setdefault(a, set()).add(b)
+    assert len(expected) > 20  # the random logs cross: the test has pairs to find
+    assert _touching_logs(xy, rad, owner, 0.05) == expected

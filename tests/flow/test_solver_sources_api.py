@@ -107,6 +107,16 @@ def test_a_step_above_the_courant_limit_is_redone_in_halves():
         np.testing.assert_array_equal(after[key], before[key])
     assert after["time"] == before["time"] and after["ledger"]["total_flux"].tolist() == [0.0] * 4
 
+    # a NaN cell fails the CFL test instead of being dropped by the max: nothing steps, nothing spreads
+    h_nan = short.h.to_numpy()
+    h_nan[7, 1] = np.nan
+    short.h.from_numpy(h_nan)   # set_state refuses it: as if a bug or a bad source had made it
+    with pytest.raises(FloatingPointError, match="not finite"):
+        short.stable_dt()
+    with pytest.raises(CourantError, match="state restored"):
+        short.step(1e-3)
+    assert np.isnan(short.get_state()["h"]).sum() == 1
+
 
 def test_checkpoint_restores_exactly():
     grid = straight(20.0, 2.0, 20, 2)

@@ -55,9 +55,13 @@ def test_runs_are_bitwise_reproducible_and_loop_strategies_agree():
     first, second, parallel = jam("serial"), jam("serial"), jam("parallel")
     assert first.contact_count() > 10
     np.testing.assert_array_equal(first.element_positions(), second.element_positions())
-    # each element sums its own contacts in partner order: threads cannot change the result
-    np.testing.assert_array_equal(first.element_positions(), parallel.element_positions())
-    np.testing.assert_array_equal(first.element_velocities(), parallel.element_velocities())
+    # serial: each pair once, the reaction scattered; parallel: gathered, each pair by both elements.
+    # Both sum an element's contacts in partner order, so they differ only where fast-math lets the
+    # compiler reassociate the two kernels differently (bitwise equal with TI_FAST_MATH=0); a lost or
+    # doubled reaction would show as millimetres after 400 steps of this jam.
+    np.testing.assert_allclose(first.element_positions(), parallel.element_positions(), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(first.element_velocities(), parallel.element_velocities(), rtol=0, atol=1e-10)
+    assert first.contact_count() == parallel.contact_count()
 
 
 def test_contact_capacity_overflow_is_reported():
