@@ -172,10 +172,15 @@ def test_five_thousand_logs_a_few_coupled_steps():
     assert np.abs(x[:, 1]).max() < 10.0 and x[:, 0].min() > 0.0
 
 
+class DeadlineExceeded(BaseException):
+    """Raised by the alarm. Not an Exception: library code that wraps whatever an ``except Exception``
+    catches (NumPy turned a TimeoutError raised inside ``int(axis)`` into a TypeError) lets it through."""
+
+
 @contextlib.contextmanager
 def _deadline(seconds):
     def expire(signum, frame):
-        raise TimeoutError(f"still running after {seconds} s")
+        raise DeadlineExceeded(f"still running after {seconds} s")
     previous = signal.signal(signal.SIGALRM, expire)
     signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
@@ -195,7 +200,7 @@ SLOW_RELEASE_REASON = (
     "distances), so 5,000 logs take more than the 3 s allowed here")
 
 
-@pytest.mark.xfail(reason=SLOW_RELEASE_REASON, strict=True, raises=TimeoutError)
+@pytest.mark.xfail(reason=SLOW_RELEASE_REASON, strict=True, raises=DeadlineExceeded)
 def test_a_scene_of_five_thousand_logs_validates_in_seconds():
     raw = log_scene("logs5000_scene", width=20.0, length=200.0, ds=10.0, nj=5, depth=1.0, speed=1.0,
                     logs={"count": 5000, "lengths": [LATTICE_LOG.length],
