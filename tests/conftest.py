@@ -2,8 +2,9 @@
 
 The tests compile with Taichi's advanced IR optimisations off (TI_ADVANCED_OPTIMIZATION=0, also
 inherited by the CLI subprocesses the tests start): every scene compiles its own kernels, and this
-makes compiling about 3x faster while the kernels run 15-30 % slower (docs/performance.md,
-"Compile time"). The same program is compiled either way; runs outside the tests keep the default.
+makes compiling 2-2.5x faster while the kernels run 15-30 % slower (docs/performance.md, "Compile
+time, and why the tests compile differently"). The same program is compiled either way; runs
+outside the tests keep the default.
 """
 
 import os
