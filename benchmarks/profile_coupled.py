@@ -2,8 +2,9 @@
 
     PYTHONPATH=. python benchmarks/profile_coupled.py bend --until 160 --window 20 --threads 2
 
-Runs the scene (with its result file and checkpoints, as ``run`` does) to ``--until`` seconds, then times ``--window`` more simulated seconds with every stage wrapped
-in a timer that synchronises Taichi first (``ti.sync``), so each kernel's time lands in its stage.
+Runs the scene (with its result file and checkpoints, as ``run`` does) to ``--until`` seconds,
+then times ``--window`` more simulated seconds with every stage wrapped in a timer that
+synchronises Taichi first (``ti.sync``), so each kernel's time lands in its stage.
 Prints seconds and shares per stage and the DEM throughput (element-steps per second).
 """
 

@@ -303,9 +303,9 @@ class LogSystem:
                 if distance > 0.0:
                     normal = gap / distance
                 overlap = reach - distance
-                arm = r - 0.5 * overlap
+                arm, arm_j = r - 0.5 * overlap, self.radius[j] - 0.5 * overlap
                 force, f_s, spring = self.contact_force(self.neighbour_spring[i, s], u, w, arm, self.velocity[j],
-                                                        self.spin[j], self.radius[j] - 0.5 * overlap, normal)
+                                                        self.spin[j], arm_j, normal)
                 self.neighbour_spring[i, s] = spring
                 total += force
                 torque -= arm * f_s
@@ -313,7 +313,7 @@ class LogSystem:
                 touching += 1
                 if ti.static(pair_once):   # the reaction on j (Newton's third law)
                     self.force[j] -= force
-                    self.torque[j] -= (self.radius[j] - 0.5 * overlap) * f_s
+                    self.torque[j] -= arm_j * f_s
                     self.n_element_contacts[j] += 1
                     self.overlap_peak[j] = ti.max(self.overlap_peak[j], overlap)
             else:
