@@ -71,8 +71,7 @@ def profile(system, steps: int, repeats: int) -> dict[str, float]:
         for _ in range(k):
             system.relist_now[None] = 1
             system.hash.rebin(system.position, system.relist_now)
-            for i in range(n):
-                system.list_neighbours(i, True)
+            system.relist_half()
 
     @ti.kernel
     def obstacle_search(k: ti.i32):

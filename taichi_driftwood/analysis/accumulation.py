@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..logs.neighbours import HALF_STENCIL
+
 NOT_CAUGHT = -1
 
 
@@ -112,9 +114,6 @@ class AccumulationTracker:
         n = int(self.released.sum())
         return float((self.caught_by >= 0).sum()) / n if n else 0.0
 
-
-# the cell offsets that visit every pair of neighbouring cells once: the cell itself and 4 of its 8 neighbours
-HALF_STENCIL = ((0, 0), (1, -1), (1, 0), (1, 1), (0, 1))
 
 
 def _touching_logs(xy, rad, owner, gap) -> dict[int, set[int]]:

@@ -14,6 +14,8 @@ HASH_PRIME_X = 73856093   # Teschner et al. (2003) spatial hash primes
 HASH_PRIME_Y = 19349663
 MIN_TABLE_SIZE = 64
 NEIGHBOUR_CELLS = 9      # the 3 x 3 block of cells around an element's own
+# the own cell and the 4 of the 3 x 3 block "ahead" of it: every pair of neighbouring cells once
+HALF_STENCIL = ((0, 0), (1, 0), (-1, 1), (0, 1), (1, 1))
 
 
 def table_size_for(n_items: int) -> int:

@@ -23,7 +23,7 @@ from .. import runtime
 from ..state import field_arrays, load_field_arrays
 from .contacts import contact_force_on_element, element_drag, pair_relative_velocity, spring_dashpot
 from .grounding import bed_friction, bed_normal_force, draft_fraction, frontal_wet_fraction, wet_frontal_fraction
-from .neighbours import NEIGHBOUR_CELLS, CellHash, bucket_of
+from .neighbours import HALF_STENCIL, NEIGHBOUR_CELLS, CellHash, bucket_of
 from .obstacles import ObstacleField, Obstacles
 from .params import SKIN_FRACTION, DemFeatures, DemParams, stable_dt
 from .rigid import axis_of, rigid_velocity, rotational_velocity_term, wrap_angle
@@ -131,6 +131,7 @@ class LogSystem:
         self.near_obstacles = ti.field(ti.i8, n)           # 1: a cell within skin/2 has obstacle bins
         self.kept_partner = ti.field(ti.i32, (n, cap))     # springs kept while a list is rebuilt
         self.kept_spring = ti.Vector.field(2, float, (n, cap))
+        self.n_kept = ti.field(ti.i32, n)
         self.n_element_contacts = ti.field(ti.i32, n)      # element-element contacts of the last step
         # obstacle contacts, double-buffered (read one parity, write the other), ascending obstacle id
         self.obstacle_partner = ti.field(ti.i32, (HISTORY_SLOTS, n, held))
@@ -176,12 +177,9 @@ class LogSystem:
 
     # ---------------------------------------------------------------- the step
     @ti.func
-    def list_neighbours(self, i, pair_once: ti.template()):
-        """Verlet list of element i: the elements of other logs within r_i + r_j + skin, from the
-        3 x 3 hashed cells, in ascending order (deterministic sums); with ``pair_once`` only those
-        j > i (a half list: each pair is listed, and its springs kept, by its lower element). The
-        springs of the contacts on the old list are kept aside and carried to the new one (a merge
-        of two ascending lists)."""
+    def keep_springs(self, i):
+        """Set aside the springs of element i's listed contacts (non-zero: touching), ascending,
+        for :meth:`finish_list` to carry to the new list."""
         kept = 0
         for s in range(self.n_neighbours[i]):
             spring = self.neighbour_spring[i, s]
@@ -192,27 +190,64 @@ class LogSystem:
                     kept += 1
                 else:
                     ti.atomic_add(self.contact_overflow[None], 1)
-        x, r, log, home = self.position[i], self.radius[i], self.log_of[i], self.hash.cell[i]
-        lowest = -1          # partners j > lowest are listed: all, or with pair_once only j > i
-        if ti.static(pair_once):
-            lowest = i
-        n = 0
+        self.n_kept[i] = kept
+
+    @ti.func
+    def is_listed_pair(self, i, j, x, reach_i, c):
+        """Whether element j, found in the bucket of cell c, is of another log than i, in cell c
+        itself (two cells may share a bucket) and within r_i + r_j + skin of x = x_i."""
+        gap = self.position[j] - x
+        reach = reach_i + self.radius[j]
+        return self.log_of[j] != self.log_of[i] and gap.dot(gap) < reach * reach and (self.hash.cell[j] == c).all()
+
+    @ti.func
+    def append_neighbour(self, i, j):
+        n = self.n_neighbours[i]
+        if n < self.neighbour_capacity:
+            self.neighbour[i, n] = j
+            self.n_neighbours[i] = n + 1
+        else:
+            ti.atomic_add(self.neighbour_overflow[None], 1)
+
+    @ti.func
+    def gather_neighbours(self, i):
+        """Full list of element i (gathered form): every listed partner, from the 3 x 3 cells."""
+        self.n_neighbours[i] = 0
         if ti.static(self.features.log_contacts):
+            x, reach_i, home = self.position[i], self.radius[i] + self.skin, self.hash.cell[i]
             for neighbour in ti.static(range(NEIGHBOUR_CELLS)):
                 c = home + ti.Vector([neighbour % 3 - 1, neighbour // 3 - 1])
                 b = bucket_of(c, self.hash.mask)
                 for k in range(self.hash.bucket_size(b)):
                     j = self.hash.items[b, k]
-                    if self.log_of[j] != log and j > lowest:
-                        gap = self.position[j] - x
-                        reach = r + self.radius[j] + self.skin
-                        # the cell test drops a duplicate from two of the 3 x 3 cells sharing a bucket
-                        if gap.dot(gap) < reach * reach and (self.hash.cell[j] == c).all():
-                            if n < self.neighbour_capacity:
-                                self.neighbour[i, n] = j
-                                n += 1
-                            else:
-                                ti.atomic_add(self.neighbour_overflow[None], 1)
+                    if self.is_listed_pair(i, j, x, reach_i, c):
+                        self.append_neighbour(i, j)
+
+    @ti.func
+    def scatter_half_neighbours(self, i):
+        """Half lists (pair-once form): the pairs of element i with the elements of its own cell
+        above it and of the 4 cells of the half stencil, each pair met once, put into the list of
+        its lower element (the lists start empty: every pair is found by exactly one of its two
+        elements, so the 3 x 3 search of each is halved)."""
+        if ti.static(self.features.log_contacts):
+            x, reach_i, home = self.position[i], self.radius[i] + self.skin, self.hash.cell[i]
+            for neighbour in ti.static(range(len(HALF_STENCIL))):
+                c = home + ti.Vector(HALF_STENCIL[neighbour])
+                b = bucket_of(c, self.hash.mask)
+                for k in range(self.hash.bucket_size(b)):
+                    j = self.hash.items[b, k]
+                    if ti.static(neighbour == 0):   # the own cell: each pair from its lower element
+                        if j > i and self.is_listed_pair(i, j, x, reach_i, c):
+                            self.append_neighbour(i, j)
+                    elif self.is_listed_pair(i, j, x, reach_i, c):
+                        self.append_neighbour(ti.min(i, j), ti.max(i, j))
+
+    @ti.func
+    def finish_list(self, i):
+        """Sort element i's new list ascending (deterministic sums), carry the kept springs over
+        (a merge of two ascending lists; new pairs start unloaded) and note where i was listed and
+        whether obstacles are near."""
+        n = self.n_neighbours[i]
         for a in range(1, n):
             key = self.neighbour[i, a]
             b = a - 1
@@ -222,6 +257,7 @@ class LogSystem:
                 self.neighbour[i, b + 1] = self.neighbour[i, b]
                 b -= 1
             self.neighbour[i, b + 1] = key
+        kept = self.n_kept[i]
         t = 0
         for s in range(n):
             j = self.neighbour[i, s]
@@ -232,10 +268,23 @@ class LogSystem:
                 if self.kept_partner[i, t] == j:
                     carried = self.kept_spring[i, t]
             self.neighbour_spring[i, s] = carried
-        self.n_neighbours[i] = n
-        self.listed_at[i] = x
+        self.listed_at[i] = self.position[i]
         if ti.static(self.obstacles.count > 0):
+            x = self.position[i]
             self.near_obstacles[i] = ti.i8(self.obstacles.any_in_box(x - 0.5 * self.skin, x + 0.5 * self.skin))
+
+    @ti.func
+    def relist_half(self):
+        """Verlet half lists of every element (pair-once form, serial loop only: the scatter writes
+        other elements' lists): the elements of other logs j > i within r_i + r_j + skin, from the
+        hashed cells, ascending, the springs of lasting contacts carried over."""
+        for i in range(self.n_elements):
+            self.keep_springs(i)
+            self.n_neighbours[i] = 0
+        for i in range(self.n_elements):
+            self.scatter_half_neighbours(i)
+        for i in range(self.n_elements):
+            self.finish_list(i)
 
     @ti.func
     def find_obstacle_contacts(self, i, old, new):
@@ -330,15 +379,10 @@ class LogSystem:
                 deepest = ti.max(deepest, overlap)
             touching += self.n_obstacle_contacts[slot, i]
         self.n_element_contacts[i] = touching - self.n_obstacle_contacts[slot, i]
-        if not ti.static(pair_once):   # with pair_once, j > i may still add: counted after the loop
-            self.count_contact_overflow(i, slot)
-        return total, torque, deepest
-
-    @ti.func
-    def count_contact_overflow(self, i, slot):
-        touching = self.n_element_contacts[i] + self.n_obstacle_contacts[slot, i]
+        # complete: with pair_once the lower partners have counted in, and the higher ones are i's own
         if touching > self.params.contact_capacity:
             ti.atomic_add(self.contact_overflow[None], touching - self.params.contact_capacity)
+        return total, torque, deepest
 
     @ti.func
     def fluid_and_bed_forces(self, i):
@@ -356,7 +400,8 @@ class LogSystem:
         if ti.static(self.features.grounding):
             normal = bed_normal_force(self.params.g, self.params.rho_w, self.density[i], self.volume[i],
                                       self.flow_depth[i], d)
-            total += bed_friction(self.velocity[i], normal, self.params.mu_bed, self.params.bed_slip_speed)
+            if normal > 0.0:   # afloat (most elements): no friction to compute
+                total += bed_friction(self.velocity[i], normal, self.params.mu_bed, self.params.bed_slip_speed)
         return total
 
     @ti.func
@@ -369,13 +414,18 @@ class LogSystem:
         old = self.parity[None]
         new = 1 - old
         if ti.static(pair_once):
+            if self.relist_now[None] != 0:
+                self.relist_half()
             for i in range(self.n_elements):
                 self.force[i] = ti.Vector([0.0, 0.0])
                 self.torque[i] = 0.0
                 self.n_element_contacts[i] = 0
         for i in range(self.n_elements):
-            if self.relist_now[None] != 0:
-                self.list_neighbours(i, pair_once)
+            if not ti.static(pair_once):
+                if self.relist_now[None] != 0:   # each element's full list, then its forces
+                    self.keep_springs(i)
+                    self.gather_neighbours(i)
+                    self.finish_list(i)
             if ti.static(self.obstacles.count > 0):
                 if self.near_obstacles[i] != 0:
                     self.find_obstacle_contacts(i, old, new)
@@ -385,9 +435,6 @@ class LogSystem:
             self.force[i] = contact + self.fluid_and_bed_forces(i)
             self.torque[i] = torque
             self.overlap_peak[i] = ti.max(self.overlap_peak[i], deepest)
-        if ti.static(pair_once):
-            for i in range(self.n_elements):
-                self.count_contact_overflow(i, new)
 
     @ti.func
     def place_elements(self, l, R):
@@ -433,7 +480,11 @@ class LogSystem:
     @ti.func
     def step(self, pair_once: ti.template()):
         """One DEM step (``pair_once``: only inside a serialized loop, see :meth:`element_forces`)."""
-        self.hash.rebin(self.position, self.relist_now)
+        if ti.static(pair_once):   # serial: no loops over the elements at all unless relisting
+            if self.relist_now[None] != 0:
+                self.hash.rebin(self.position, self.relist_now)
+        else:
+            self.hash.rebin(self.position, self.relist_now)
         self.element_forces(pair_once)
         self.rigid_correction()
         self.parity[None] = 1 - self.parity[None]
@@ -454,8 +505,8 @@ class LogSystem:
 
     def advance(self, n_substeps: int = 1):
         """Run ``n_substeps`` DEM steps of ``params.dt``; raises if a capacity overflowed. The
-        neighbour lists are rebuilt at the first step and whenever an element moved skin/2."""
-        self.relist_now[None] = 1
+        neighbour lists are rebuilt after :meth:`set_log_state` and whenever an element moved skin/2
+        (not at every call: between calls only the flow at the elements changes)."""
         if self.serial:
             self._advance_serial(n_substeps)
         else:
@@ -468,7 +519,8 @@ class LogSystem:
     @ti.kernel
     def _write_log_state(self, state: ti.types.ndarray()):
         """Set every log from rows (x, y, angle, u, v, omega), rebuild its elements (Eq. 8 with
-        R = -omega) and forget the contact springs."""
+        R = -omega) and forget the contact springs; the next step relists."""
+        self.relist_now[None] = 1
         for l in range(self.n_logs):
             self.centroid[l] = ti.Vector([state[l, 0], state[l, 1]])
             self.angle[l] = wrap_angle(state[l, 2])

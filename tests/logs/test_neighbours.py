@@ -18,14 +18,19 @@ def random_heap(n_logs: int, seed: int, params: DemParams = DemParams(), **kwarg
                      rng.normal(0.0, 0.5, (n_logs, 2)), params=params, **kwargs)
 
 
-def test_hashed_search_finds_exactly_the_brute_force_contacts():
-    system = random_heap(40, seed=3, features=NO_DRAG)
+def brute_force_contacts(system: LogSystem) -> int:
+    """Element pairs of different logs that overlap now, counted once (all pairs tested)."""
     x = system.element_positions()
     r = system.radius.to_numpy()
     log = system.log_of.to_numpy()
     distance = np.linalg.norm(x[:, None] - x[None], axis=2)
     touching = (distance < r[:, None] + r[None]) & (log[:, None] != log[None])
-    expected = np.count_nonzero(np.triu(touching))
+    return int(np.count_nonzero(np.triu(touching)))
+
+
+def test_hashed_search_finds_exactly_the_brute_force_contacts():
+    system = random_heap(40, seed=3, features=NO_DRAG)
+    expected = brute_force_contacts(system)
     assert expected > 20            # a heap with many contacts, across cell boundaries
     system.advance(1)               # the search runs on the positions before the step
     assert system.contact_count() == expected
@@ -107,6 +112,33 @@ def test_verlet_skin_changes_nothing_but_the_cost():
     assert listed.skin > 0 and listed.contact_count() > 10
     np.testing.assert_array_equal(every_step.element_positions(), listed.element_positions())
     np.testing.assert_array_equal(every_step.element_velocities(), listed.element_velocities())
+
+
+def test_advance_in_pieces_equals_advance_at_once():
+    """The lists carry over between advance calls (no relist forced at a call): 300 steps in
+    pieces give bitwise the state of 300 steps at once, and set_log_state still forces a relist
+    (a log teleported onto another one is found at the next step)."""
+    def heap():
+        system = random_heap(30, seed=7, params=DemParams(loop="serial"),
+                             obstacles=straight_channel(8.0, n=9, circles=[[4.0, 4.0, 0.5]]))
+        system.set_flow([3.0, 0.0])
+        return system
+    at_once, pieces = heap(), heap()
+    at_once.advance(300)
+    for n in (1, 49, 100, 150):
+        pieces.advance(n)
+    np.testing.assert_array_equal(at_once.element_positions(), pieces.element_positions())
+    np.testing.assert_array_equal(at_once.element_velocities(), pieces.element_velocities())
+
+    loose = random_heap(30, seed=7, features=NO_DRAG)     # no obstacles: contacts are element pairs
+    loose.advance(50)
+    state = loose.log_state()
+    centroid = state["centroid"].copy()
+    centroid[1] = centroid[0] + [0.05, 0.1]     # log 1 laid onto log 0, all at rest: nothing moves
+    loose.set_log_state(centroid, state["angle"], np.zeros_like(centroid), np.zeros(len(centroid)))
+    expected = brute_force_contacts(loose)
+    loose.advance(1)
+    assert expected > 0 and loose.contact_count() == expected
 
 
 def test_neighbour_capacity_overflow_is_reported():
