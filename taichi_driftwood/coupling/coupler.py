@@ -21,7 +21,7 @@ import numpy as np
 import taichi as ti
 
 from ..state import field_arrays, load_field_arrays
-from .locate import ElementLocator
+from .locate import BEYOND_END, ElementLocator
 
 
 @ti.data_oriented
@@ -88,10 +88,14 @@ class FlowLogCoupler:
 
     # ---------------------------------------------------------------- flow -> logs
     def sample_flow_at_elements(self) -> None:
-        """Depth-averaged velocity and depth at every element (input of the drag Eq. 1)."""
+        """Depth-averaged velocity and depth at every element (input of the drag Eq. 1). A log wholly
+        past the inlet or outlet section has left the modelled reach: it is retired from the DEM
+        (it stops there, no contacts, no drag either way)."""
         self.locator.locate(self.logs.position, self.logs.n_elements)
         self.lost_elements = int(self.locator.lost[None])
         self.past_end_elements = int(self.locator.past_end[None])
+        if self.past_end_elements:
+            self.logs.retire_logs(self.locator.status, BEYOND_END)
         self._interpolate_flow(self.flow.h, self.flow.hu, self.flow.hv, self.flow.params.h_dry)
 
     @ti.kernel

@@ -99,6 +99,7 @@ class LogSystem:
         self.omega = ti.field(float, n)                  # angular velocity, anticlockwise (= -R) [rad/s]
         self.log_mass = ti.field(float, n)               # sum of element masses [kg]
         self.log_inertia = ti.field(float, n)            # about the centroid, with the I_p [kg m2]
+        self.retired = ti.field(ti.i8, n)                # 1: the log left the modelled reach (retire_logs)
 
     def _allocate_elements(self):
         n, cap, listed = self.n_elements, self.params.contact_capacity, self.neighbour_capacity
@@ -194,11 +195,13 @@ class LogSystem:
 
     @ti.func
     def is_listed_pair(self, i, j, x, reach_i, c):
-        """Whether element j, found in the bucket of cell c, is of another log than i, in cell c
-        itself (two cells may share a bucket) and within r_i + r_j + skin of x = x_i."""
+        """Whether element j, found in the bucket of cell c, is of another log than i and not
+        retired, in cell c itself (two cells may share a bucket) and within r_i + r_j + skin of x = x_i."""
         gap = self.position[j] - x
         reach = reach_i + self.radius[j]
-        return self.log_of[j] != self.log_of[i] and gap.dot(gap) < reach * reach and (self.hash.cell[j] == c).all()
+        log = self.log_of[j]
+        return (log != self.log_of[i] and self.retired[log] == 0 and gap.dot(gap) < reach * reach
+                and (self.hash.cell[j] == c).all())
 
     @ti.func
     def append_neighbour(self, i, j):
@@ -282,7 +285,8 @@ class LogSystem:
             self.keep_springs(i)
             self.n_neighbours[i] = 0
         for i in range(self.n_elements):
-            self.scatter_half_neighbours(i)
+            if self.retired[self.log_of[i]] == 0:
+                self.scatter_half_neighbours(i)
         for i in range(self.n_elements):
             self.finish_list(i)
 
@@ -421,20 +425,26 @@ class LogSystem:
                 self.torque[i] = 0.0
                 self.n_element_contacts[i] = 0
         for i in range(self.n_elements):
-            if not ti.static(pair_once):
-                if self.relist_now[None] != 0:   # each element's full list, then its forces
-                    self.keep_springs(i)
-                    self.gather_neighbours(i)
-                    self.finish_list(i)
-            if ti.static(self.obstacles.count > 0):
-                if self.near_obstacles[i] != 0:
-                    self.find_obstacle_contacts(i, old, new)
-                else:
-                    self.n_obstacle_contacts[new, i] = 0
-            contact, torque, deepest = self.contact_forces(i, new, pair_once)
-            self.force[i] = contact + self.fluid_and_bed_forces(i)
-            self.torque[i] = torque
-            self.overlap_peak[i] = ti.max(self.overlap_peak[i], deepest)
+            if self.retired[self.log_of[i]] != 0:   # left the reach: no contacts, no forces
+                self.force[i] = ti.Vector([0.0, 0.0])
+                self.torque[i] = 0.0
+                self.n_element_contacts[i] = 0
+                self.n_obstacle_contacts[new, i] = 0
+            else:
+                if not ti.static(pair_once):
+                    if self.relist_now[None] != 0:   # each element's full list, then its forces
+                        self.keep_springs(i)
+                        self.gather_neighbours(i)
+                        self.finish_list(i)
+                if ti.static(self.obstacles.count > 0):
+                    if self.near_obstacles[i] != 0:
+                        self.find_obstacle_contacts(i, old, new)
+                    else:
+                        self.n_obstacle_contacts[new, i] = 0
+                contact, torque, deepest = self.contact_forces(i, new, pair_once)
+                self.force[i] = contact + self.fluid_and_bed_forces(i)
+                self.torque[i] = torque
+                self.overlap_peak[i] = ti.max(self.overlap_peak[i], deepest)
 
     @ti.func
     def place_elements(self, l, R):
@@ -459,23 +469,25 @@ class LogSystem:
         and the angle) and its elements are rebuilt by Eq. 8."""
         dt = self.params.dt
         for l in range(self.n_logs):
-            axis = axis_of(self.angle[l])
-            momentum = ti.Vector([0.0, 0.0])
-            moment = 0.0
-            for k in range(self.first[l], self.first[l] + self.count[l]):
-                u = self.velocity[k] + self.force[k] / self.mass[k] * dt
-                w = self.spin[k] + self.torque[k] / self.spin_inertia[k] * dt
-                momentum += self.mass[k] * u
-                moment += rotational_velocity_term(self.mass[k], u, self.offset[k] * axis, self.spin_inertia[k], w)
-            T = momentum / self.log_mass[l]
-            R = moment / self.log_inertia[l]
-            self.log_velocity[l] = T
-            self.omega[l] = -R
-            self.centroid[l] += T * dt
-            self.angle[l] = wrap_angle(self.angle[l] - R * dt)
-            moved = self.place_elements(l, R)
-            if moved > (0.5 * self.skin) ** 2:   # Verlet: a pair may now touch that was not listed
-                self.relist_next[None] = 1
+            if self.retired[l] == 0:   # a retired log stays where it left the reach
+                axis = axis_of(self.angle[l])
+                momentum = ti.Vector([0.0, 0.0])
+                moment = 0.0
+                for k in range(self.first[l], self.first[l] + self.count[l]):
+                    u = self.velocity[k] + self.force[k] / self.mass[k] * dt
+                    w = self.spin[k] + self.torque[k] / self.spin_inertia[k] * dt
+                    momentum += self.mass[k] * u
+                    moment += rotational_velocity_term(self.mass[k], u, self.offset[k] * axis,
+                                                       self.spin_inertia[k], w)
+                T = momentum / self.log_mass[l]
+                R = moment / self.log_inertia[l]
+                self.log_velocity[l] = T
+                self.omega[l] = -R
+                self.centroid[l] += T * dt
+                self.angle[l] = wrap_angle(self.angle[l] - R * dt)
+                moved = self.place_elements(l, R)
+                if moved > (0.5 * self.skin) ** 2:   # Verlet: a pair may now touch that was not listed
+                    self.relist_next[None] = 1
 
     @ti.func
     def step(self, pair_once: ti.template()):
@@ -515,13 +527,55 @@ class LogSystem:
         self.steps += n_substeps
         self._check_capacity()
 
+    # ---------------------------------------------------------------- logs leaving the reach
+    @ti.kernel
+    def _retire_where(self, where: ti.template(), code: ti.i32) -> ti.i32:
+        """Retire every log not yet retired whose elements all have ``where[e] == code``; returns how
+        many were retired."""
+        retired = 0
+        for l in range(self.n_logs):
+            if self.retired[l] == 0:
+                outside = True
+                for k in range(self.first[l], self.first[l] + self.count[l]):
+                    if where[k] != code:
+                        outside = False
+                if outside:
+                    self.retired[l] = 1
+                    self.log_velocity[l] = ti.Vector([0.0, 0.0])
+                    self.omega[l] = 0.0
+                    for k in range(self.first[l], self.first[l] + self.count[l]):
+                        self.velocity[k] = ti.Vector([0.0, 0.0])
+                        self.spin[k] = 0.0
+                        self.n_neighbours[k] = 0
+                        self.n_element_contacts[k] = 0
+                        for slot in ti.static(range(HISTORY_SLOTS)):
+                            self.n_obstacle_contacts[slot, k] = 0
+                    retired += 1
+        if retired > 0:
+            self.relist_now[None] = 1   # the partners' lists drop the retired logs' elements
+        return retired
+
+    def retire_logs(self, where, code: int) -> int:
+        """Take out of the model every log whose elements all have ``where[e] == code`` (an integer
+        field over the elements; the coupling passes its locator's status and BEYOND_END: the log
+        left the modelled reach). A retired log stops where it is, takes no part in contacts, feels
+        no drag and hands none to the water; its state stays readable. Returns how many logs were
+        retired by this call."""
+        return int(self._retire_where(where, code))
+
+    def retired_logs(self) -> np.ndarray:
+        """(n_logs,) bool: the logs taken out by :meth:`retire_logs`."""
+        return self.retired.to_numpy().astype(bool)
+
     # ---------------------------------------------------------------- state
     @ti.kernel
     def _write_log_state(self, state: ti.types.ndarray()):
         """Set every log from rows (x, y, angle, u, v, omega), rebuild its elements (Eq. 8 with
-        R = -omega) and forget the contact springs; the next step relists."""
+        R = -omega), every log back in play (none retired), and forget the contact springs; the
+        next step relists."""
         self.relist_now[None] = 1
         for l in range(self.n_logs):
+            self.retired[l] = 0
             self.centroid[l] = ti.Vector([state[l, 0], state[l, 1]])
             self.angle[l] = wrap_angle(state[l, 2])
             self.log_velocity[l] = ti.Vector([state[l, 3], state[l, 4]])

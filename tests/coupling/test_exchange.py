@@ -84,3 +84,28 @@ def test_a_log_grounds_on_a_shallow_bar_and_floats_when_the_water_rises():
         coupling.step(coupling.stable_dt())
     assert logs.flow_depth.to_numpy()[: logs.n_elements].mean() > 0.2  # afloat now
     assert logs.log_state()["centroid"][0, 0] > x_grounded + 20.0  # and carried downstream
+
+
+def test_a_log_that_leaves_through_the_outlet_is_retired():
+    """A log wholly past the outlet section has left the modelled reach: it stops there, hands no
+    drag to the water, and the log behind it drifts on."""
+    grid, flow = _channel(discharge=40.0)
+    logs = _logs(grid, [[185.0, 0.0], [20.0, 0.0]], [0.0, 0.0])
+    coupling = FlowLogCoupler(grid, flow, logs)
+    while not logs.retired_logs()[0]:
+        assert flow.time < 60.0, "the log never left through the outlet"
+        coupling.step(coupling.stable_dt())
+    assert not logs.retired_logs()[1]
+    left_at = logs.log_state()["centroid"][0].copy()
+    assert left_at[0] > 200.0 + 2.0 - 0.1       # its last element's centre is past the section x = 200 m
+    first_of_1 = int(logs.first.to_numpy()[1])
+    for _ in range(20):
+        dt = coupling.stable_dt()
+        coupling.step(dt)
+    state = logs.log_state()
+    np.testing.assert_array_equal(state["centroid"][0], left_at)
+    assert np.all(state["velocity"][0] == 0.0) and state["omega"][0] == 0.0
+    assert np.all(logs.drag_impulse.to_numpy()[:first_of_1] == 0.0)   # no drag either way
+    assert state["velocity"][1][0] > 0.5                             # the other log drifts on
+    gained, lost = coupling.momentum_exchange(dt)
+    np.testing.assert_allclose(lost, gained, rtol=1e-12, atol=1e-12 * np.linalg.norm(gained))

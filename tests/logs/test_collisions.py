@@ -90,3 +90,26 @@ def test_off_centre_impulse():
     np.testing.assert_allclose(state["velocity"][0], J[k] / ref.mass, rtol=ROUND_OFF)
     assert state["omega"][0] == pytest.approx(ref.offsets[k] * J[k][1] / ref.inertia, rel=ROUND_OFF)
     assert state["omega"][0] < 0   # pushed towards +y at the tip on the -x side: clockwise
+
+
+@pytest.mark.parametrize("loop", ["serial", "parallel"])
+def test_a_retired_log_takes_no_part_in_contacts(loop):
+    """retire_logs takes a log out of the model: it stops, and a log driven at it passes through it
+    untouched (the coupling retires logs that left the reach)."""
+    import taichi as ti
+
+    params = DemParams(loop=loop)
+    hit, passed = pair(PAPER_LOG, gap=0.01, speed=0.5, params=params), pair(PAPER_LOG, gap=0.01, speed=0.5,
+                                                                            params=params)
+    where = ti.field(ti.i32, passed.n_elements)
+    where.from_numpy((passed.log_of.to_numpy() == 1).astype(np.int32))   # log 1's elements are "outside"
+    assert passed.retire_logs(where, 1) == 1 and passed.retire_logs(where, 1) == 0
+    assert list(passed.retired_logs()) == [False, True]
+    standing = passed.log_state()["centroid"][1].copy()
+    hit.advance(400)
+    passed.advance(400)
+    v_hit, v_passed = hit.log_state()["velocity"], passed.log_state()["velocity"]
+    assert v_hit[0, 0] < 0.0                                  # bounced off the other log
+    assert v_passed[0, 0] == 0.5 and np.all(v_passed[1] == 0.0)   # went through the retired one
+    np.testing.assert_array_equal(passed.log_state()["centroid"][1], standing)
+    assert passed.contact_count() == 0
