@@ -18,7 +18,7 @@ class LogHistory:
     time: list = field(default_factory=list)  # [s]
     caught_per_catcher: list = field(default_factory=list)  # (n_catchers,) logs per catcher
     ratio: list = field(default_factory=list)  # accumulation ratio
-    mean_speed: list = field(default_factory=list)  # mean speed of released logs [m/s]
+    mean_speed: list = field(default_factory=list)  # mean speed of the released logs still in the reach [m/s]
     max_overlap: list = field(default_factory=list)  # largest element overlap since the last call [m]
     contacts: list = field(default_factory=list)  # element contacts in force
     lost_elements: list = field(default_factory=list)  # elements found beyond a bank
@@ -50,6 +50,7 @@ class LogMonitor:
 
     def __call__(self, sim) -> None:
         released = np.full(self.logs.n_logs, self.coupling.released)
+        retired = self.logs.retired_logs()   # left the reach: frozen where they left, out of the model
         state = self.logs.log_state()
         speed = np.linalg.norm(state["velocity"], axis=1)
         positions = self.logs.element_positions()
@@ -62,7 +63,8 @@ class LogMonitor:
         h.time.append(sim.clock.time)
         h.caught_per_catcher.append(self.tracker.counts())
         h.ratio.append(self.tracker.ratio())
-        h.mean_speed.append(float(speed[released].mean()) if released.any() else 0.0)
+        in_reach = released & ~retired
+        h.mean_speed.append(float(speed[in_reach].mean()) if in_reach.any() else 0.0)
         h.max_overlap.append(overlap)
         h.contacts.append(int(self.logs.contact_count()))
         h.lost_elements.append(int(self.coupling.lost_elements))
@@ -70,6 +72,6 @@ class LogMonitor:
         past = self.coupling.locator.status.to_numpy()[: self.logs.n_elements] == BEYOND_END
         h.logs_past_end.append(int((np.bincount(self.element_log[past], minlength=self.logs.n_logs)
                                     == self.elements_per_log).sum()))
-        self.latest = dict(state, speed=speed, released=released, caught_by=caught, caught=caught >= 0,
+        self.latest = dict(state, speed=speed, released=released, retired=retired, caught_by=caught, caught=caught >= 0,
                            length=self.length, diameter=self.diameter, overlap_element=worst,
                            overlap_position=positions[worst])

@@ -29,6 +29,8 @@ class LogWriter:
             "velocity": _growing(g, "velocity", (n, 2), np.float64, "m/s", "centroid velocity"),
             "omega": _growing(g, "omega", (n,), np.float64, "rad/s", "angular velocity, anticlockwise"),
             "released": _growing(g, "released", (n,), np.int8, "1", "1 once the log is in the water"),
+            "retired": _growing(g, "retired", (n,), np.int8, "1",
+                                "1 once the log has left the reach (out of the model, frozen where it left)"),
             "caught_by": _growing(g, "caught_by", (n,), np.int32, "1", "catcher index or -1"),
             "caught_per_catcher": _growing(g, "caught_per_catcher", (len(catcher_labels),), np.int32, "1",
                                            "logs caught at each catcher"),
@@ -47,7 +49,7 @@ class LogWriter:
         m = self.monitor.latest
         h = self.monitor.history
         values = {"centroid": m["centroid"], "angle": m["angle"], "velocity": m["velocity"], "omega": m["omega"],
-                  "released": m["released"], "caught_by": m["caught_by"],
+                  "released": m["released"], "retired": m["retired"], "caught_by": m["caught_by"],
                   "caught_per_catcher": h.caught_per_catcher[-1], "accumulation_ratio": h.ratio[-1],
                   "contacts": h.contacts[-1], "max_overlap": h.max_overlap[-1],
                   "dem_substeps": self.monitor.coupling.substeps_last, "lost_elements": h.lost_elements[-1],

@@ -75,13 +75,14 @@ class TopViewRenderer:
 
     def frame(self, time: float, flow: dict, logs: dict | None = None) -> Image.Image:
         """Draw one frame. ``flow``: numpy h, u, v (ni, nj). ``logs``: centroid (n,2), angle (n,)
-        [rad], length (n,), diameter (n,), released (n,) and caught (n,) booleans."""
+        [rad], length (n,), diameter (n,), released (n,) and caught (n,) booleans, optionally
+        retired (n,): logs that left the reach are not drawn."""
         value = np.hypot(flow["u"], flow["v"]) if self.field == "speed" else flow["h"]
         self.mesh.set_array(value.ravel())
         if not self.vmax_fixed:
             self.mesh.set_clim(0.0, max(float(np.nanmax(value)), 1e-6))
         if logs is not None:
-            on = np.asarray(logs["released"], dtype=bool)
+            on = np.asarray(logs["released"], dtype=bool) & ~np.asarray(logs.get("retired", False), dtype=bool)
             c, a, half = logs["centroid"][on], logs["angle"][on], 0.5 * logs["length"][on]
             t = np.stack([np.cos(a), np.sin(a)], axis=-1) * half[:, None]
             self.logs.set_segments(np.stack([c - t, c + t], axis=1))
@@ -153,7 +154,8 @@ def render_result(path: str | Path, png: str | Path, row: int = -1, field: str =
             k = int(np.argmin(np.abs(g["time"][:] - t)))
             logs = {"centroid": g["centroid"][k], "angle": g["angle"][k], "length": g["length"][:],
                     "diameter": g["diameter"][:], "released": g["released"][k].astype(bool),
-                    "caught": g["caught_by"][k] >= 0}
+                    "caught": g["caught_by"][k] >= 0,
+                    "retired": g["retired"][k].astype(bool) if "retired" in g else False}
     grid = make_geometry(scene).grid
     renderer = TopViewRenderer(grid, scene_obstacles(scene, grid), field=field, vmax=5.0, window=window)
     renderer.frame(t, flow, logs).convert("RGB").save(png)
