@@ -540,7 +540,7 @@ class LogSystem:
                     if where[k] != code:
                         outside = False
                 if outside:
-                    self.retired[l] = 1
+                    self.retired[l] = ti.i8(1)
                     self.log_velocity[l] = ti.Vector([0.0, 0.0])
                     self.omega[l] = 0.0
                     for k in range(self.first[l], self.first[l] + self.count[l]):
@@ -575,7 +575,7 @@ class LogSystem:
         next step relists."""
         self.relist_now[None] = 1
         for l in range(self.n_logs):
-            self.retired[l] = 0
+            self.retired[l] = ti.i8(0)
             self.centroid[l] = ti.Vector([state[l, 0], state[l, 1]])
             self.angle[l] = wrap_angle(state[l, 2])
             self.log_velocity[l] = ti.Vector([state[l, 3], state[l, 4]])
