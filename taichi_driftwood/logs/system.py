@@ -132,7 +132,7 @@ class LogSystem:
         self.near_obstacles = ti.field(ti.i8, n)           # 1: a cell within skin/2 has obstacle bins
         self.kept_partner = ti.field(ti.i32, (n, cap))     # springs kept while a list is rebuilt
         self.kept_spring = ti.Vector.field(2, float, (n, cap))
-        self.n_kept = ti.field(ti.i32, n)
+        self.n_kept = ti.field(ti.i32, n)                  # springs kept aside for the relist in progress
         self.n_element_contacts = ti.field(ti.i32, n)      # element-element contacts of the last step
         # obstacle contacts, double-buffered (read one parity, write the other), ascending obstacle id
         self.obstacle_partner = ti.field(ti.i32, (HISTORY_SLOTS, n, held))
