@@ -5,13 +5,15 @@ evolves is the log state (centroid, angle, velocity, angular velocity), the elem
 from it, and the contact springs. One DEM step is, in the order of the equations:
 
     relist neighbours              Verlet lists from the hashed cells (neighbours.py), only once an
-                                   element has moved half the skin since the last listing
+                                   element has moved half the skin since the last listing, or after
+                                   set_log_state or a retirement
     contact_forces                 Eq. 4 with other logs and obstacles, gathered per element (parallel
                                    loop) or each pair once with its reaction scattered (serial loop)
     drag, bed friction             Eq. 1 and grounding, added to the element force
     rigid_correction               Eqs. 5-8, then Eq. 9 for the log as a whole (exact shape)
 
-All element arrays are packed: log l owns elements first[l] .. first[l] + count[l] - 1.
+All element arrays are packed: log l owns elements first[l] .. first[l] + count[l] - 1. A log
+that left the modelled reach is retired (retire_logs): it stays where it is, out of every stage.
 """
 
 import math
