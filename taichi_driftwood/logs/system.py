@@ -196,13 +196,13 @@ class LogSystem:
         self.n_kept[i] = kept
 
     @ti.func
-    def is_listed_pair(self, i, j, x, reach_i, c):
-        """Whether element j, found in the bucket of cell c, is of another log than i and not
+    def is_listed_pair(self, log_i, j, x, reach_i, c):
+        """Whether element j, found in the bucket of cell c, is of another log than log_i and not
         retired, in cell c itself (two cells may share a bucket) and within r_i + r_j + skin of x = x_i."""
         gap = self.position[j] - x
         reach = reach_i + self.radius[j]
         log = self.log_of[j]
-        return (log != self.log_of[i] and self.retired[log] == 0 and gap.dot(gap) < reach * reach
+        return (log != log_i and self.retired[log] == 0 and gap.dot(gap) < reach * reach
                 and (self.hash.cell[j] == c).all())
 
     @ti.func
@@ -219,13 +219,13 @@ class LogSystem:
         """Full list of element i (gathered form): every listed partner, from the 3 x 3 cells."""
         self.n_neighbours[i] = 0
         if ti.static(self.features.log_contacts):
-            x, reach_i, home = self.position[i], self.radius[i] + self.skin, self.hash.cell[i]
+            x, reach_i, home, log_i = self.position[i], self.radius[i] + self.skin, self.hash.cell[i], self.log_of[i]
             for neighbour in ti.static(range(NEIGHBOUR_CELLS)):
                 c = home + ti.Vector([neighbour % 3 - 1, neighbour // 3 - 1])
                 b = bucket_of(c, self.hash.mask)
                 for k in range(self.hash.bucket_size(b)):
                     j = self.hash.items[b, k]
-                    if self.is_listed_pair(i, j, x, reach_i, c):
+                    if self.is_listed_pair(log_i, j, x, reach_i, c):
                         self.append_neighbour(i, j)
 
     @ti.func
@@ -235,16 +235,16 @@ class LogSystem:
         its lower element (the lists start empty: every pair is found by exactly one of its two
         elements, so the 3 x 3 search of each is halved)."""
         if ti.static(self.features.log_contacts):
-            x, reach_i, home = self.position[i], self.radius[i] + self.skin, self.hash.cell[i]
+            x, reach_i, home, log_i = self.position[i], self.radius[i] + self.skin, self.hash.cell[i], self.log_of[i]
             for neighbour in ti.static(range(len(HALF_STENCIL))):
                 c = home + ti.Vector(HALF_STENCIL[neighbour])
                 b = bucket_of(c, self.hash.mask)
                 for k in range(self.hash.bucket_size(b)):
                     j = self.hash.items[b, k]
                     if ti.static(neighbour == 0):   # the own cell: each pair from its lower element
-                        if j > i and self.is_listed_pair(i, j, x, reach_i, c):
+                        if j > i and self.is_listed_pair(log_i, j, x, reach_i, c):
                             self.append_neighbour(i, j)
-                    elif self.is_listed_pair(i, j, x, reach_i, c):
+                    elif self.is_listed_pair(log_i, j, x, reach_i, c):
                         self.append_neighbour(ti.min(i, j), ti.max(i, j))
 
     @ti.func
