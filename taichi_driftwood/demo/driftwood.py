@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .reference import ReferenceRun, cores_available, reference_surface
+
 SCENES = ("bend", "forest")
 QUICK = {"logs": {"count": 30}, "run_after_release": 20.0, "frame_interval": 1.0}
 PAPER = {"numerics": {"preset": "paper"}, "run": {"duration": 1200.0}}
@@ -65,16 +67,14 @@ def build(name: str = "bend", quick: bool = False, paper: bool = False, duration
     return Scene.from_dict(raw, source_text=text)
 
 
-def reference_surface(scene, geometry, until: float) -> np.ndarray:
-    """z_s at time ``until`` of the same run without logs (the baseline of the dam-up)."""
-    from ..build import build_simulation
-    sim = build_simulation(scene, geometry=geometry, with_logs=False)
-    sim.run(until=until)
-    return sim.flow.get_state()["z_s"]
+def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = True, frame_interval: float = FRAME_INTERVAL,
+             parallel_reference: bool = True):
+    """Run the scene with logs, write every output, return the summary dict.
 
-
-def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = True, frame_interval: float = FRAME_INTERVAL):
-    """Run the scene with logs, write every output, return the summary dict."""
+    ``parallel_reference``: with two cores or more, the run without logs (the dam-up's baseline)
+    goes on in a second process beside the coupled run (demo/reference.py); otherwise, or if the
+    coupled run ends early, it runs here afterwards."""
+    from .. import runtime
     from ..analysis import dam_up
     from ..build import add_output, build_simulation
     from ..config import make_geometry
@@ -84,6 +84,10 @@ def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = Tru
     from ..simulation import IterationInterval, ProgressBar, RunInterrupted, SimulationAborted, TimeInterval
 
     wall0 = time.perf_counter()
+    reference = None
+    if parallel_reference and cores_available() >= 2:
+        settings = runtime.active()
+        reference = ReferenceRun(scene, scene.run.duration, settings["arch"], settings["precision"])
     geometry = make_geometry(scene)
     grid = geometry.grid
     sim = build_simulation(scene, geometry=geometry)
@@ -119,12 +123,21 @@ def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = Tru
 
     out_dir.mkdir(parents=True, exist_ok=True)
     gif = write_gif(out_dir / f"{scene.name}.gif", frames, fps=8.0)
-    renderer.frame(sim.clock.time, flow.get_state(), monitor.latest).convert("RGB").save(out_dir / "final.png")
+    renderer.image(sim.clock.time, flow.get_state(), monitor.latest).save(out_dir / "final.png")
     renderer.close()
     accumulation_figure(out_dir / "accumulation.png", monitor.history, tracker.labels, logs.n_logs)
 
     z_with = flow.get_state()["z_s"]
-    z_without = reference_surface(scene, geometry, sim.clock.time)
+    z_without = None
+    if reference is not None and status == "finished":
+        try:
+            z_without = reference.result()
+        except RuntimeError as err:
+            print(f"warning: {err}; running it here instead", file=sys.stderr)
+    elif reference is not None:
+        reference.cancel()
+    if z_without is None:
+        z_without = reference_surface(scene, geometry, sim.clock.time)
     s_piers = float(np.mean([p.s for p in scene.pier if p.s is not None] or [grid.length / 2]))
     profile_eta = 0.3 if scene.name == "bend" else 0.9  # between piers 1 and 2; or pier 4 and the inner bank
     profile_figure(out_dir / "profiles.png", grid, z_with, z_without, profile_eta, s_piers - 10.0,

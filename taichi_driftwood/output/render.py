@@ -12,11 +12,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
+from matplotlib.colors import to_rgb  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 from PIL import Image  # noqa: E402
 
 FIELDS = {"speed": ("flow speed |u| [m/s]", "viridis"), "depth": ("water depth h [m]", "Blues")}
 LOG_FREE, LOG_CAUGHT = "#8b4513", "#d62728"  # drifting logs brown, caught logs red
+TREE_COLOUR = "#2e7d32"
 MIN_LOG_WIDTH_PT = 0.8  # logs are drawn to scale but never thinner than this, or they vanish
 MIN_TREE_SIZE_PT = 2.0  # likewise the diameter of a drawn tree trunk
 
@@ -30,8 +32,24 @@ class Obstacles2D:
     tree_radii: np.ndarray  # (n,) [m]
 
 
+def gif_palette(cmap: str) -> Image.Image:
+    """The GIF frames' fixed 256 colours: 192 of the colour map, 40 greys (axes, text, piers) and
+    the logs' and trees' colours blended onto white in 8 steps (their antialiased edges). Mapping
+    each frame onto it is 40 times cheaper than a median-cut palette per frame (0.7 against 28 ms
+    for a 960-pixel frame), and every frame of a GIF gets the same colours."""
+    colours = [matplotlib.colormaps[cmap](t)[:3] for t in np.linspace(0.0, 1.0, 192)]
+    colours += [(g, g, g) for g in np.linspace(0.0, 1.0, 40)]
+    for colour in (LOG_FREE, LOG_CAUGHT, TREE_COLOUR):
+        rgb = np.array(to_rgb(colour))
+        colours += [tuple(rgb + (1.0 - rgb) * w) for w in np.linspace(0.0, 0.875, 8)]
+    palette = Image.new("P", (1, 1))
+    palette.putpalette([int(round(255 * c)) for colour in colours for c in colour])
+    return palette
+
+
 class TopViewRenderer:
-    """Draws frames on one reused figure; ``frame`` returns a palette image for the GIF."""
+    """Draws frames on one reused figure: ``image`` gives the RGB picture (figures), ``frame`` the
+    same mapped onto a fixed palette (GIF frames)."""
 
     def __init__(self, grid, obstacles: Obstacles2D, field: str = "speed", vmax: float | None = None,
                  width_px: int = 960, dpi: int = 100, window: tuple[float, float, float, float] | None = None):
@@ -39,6 +57,7 @@ class TopViewRenderer:
             raise ValueError(f"render field = {field!r}: allowed values are {sorted(FIELDS)}")
         label, cmap = FIELDS[field]
         self.field = field
+        self.palette = gif_palette(cmap)
         x0, x1 = (window[0], window[1]) if window else (grid.x_node.min(), grid.x_node.max())
         y0, y1 = (window[2], window[3]) if window else (grid.y_node.min(), grid.y_node.max())
         pad = 0.03 * max(x1 - x0, y1 - y0)
@@ -60,7 +79,7 @@ class TopViewRenderer:
         if len(obstacles.tree_centres):  # trunks to scale, but never smaller than a visible dot
             self.fig.canvas.draw()
             size = np.maximum(2.0 * obstacles.tree_radii * self._points_per_metre(), MIN_TREE_SIZE_PT) ** 2
-            self.ax.scatter(obstacles.tree_centres[:, 0], obstacles.tree_centres[:, 1], s=size, c="#2e7d32",
+            self.ax.scatter(obstacles.tree_centres[:, 0], obstacles.tree_centres[:, 1], s=size, c=TREE_COLOUR,
                             linewidths=0, zorder=3)
         self.logs = LineCollection([], zorder=4, capstyle="butt")
         self.ax.add_collection(self.logs)
@@ -74,8 +93,12 @@ class TopViewRenderer:
         return bbox.width / (x1 - x0) * 72.0 / self.fig.dpi
 
     def frame(self, time: float, flow: dict, logs: dict | None = None) -> Image.Image:
-        """Draw one frame. ``flow``: numpy h, u, v (ni, nj). ``logs``: centroid (n,2), angle (n,)
-        [rad], length (n,), diameter (n,), released (n,) and caught (n,) booleans, optionally
+        """One GIF frame: :meth:`image` on the fixed palette of :func:`gif_palette`."""
+        return self.image(time, flow, logs).quantize(palette=self.palette, dither=Image.Dither.NONE)
+
+    def image(self, time: float, flow: dict, logs: dict | None = None) -> Image.Image:
+        """Draw one picture (RGB). ``flow``: numpy h, u, v (ni, nj). ``logs``: centroid (n,2), angle
+        (n,) [rad], length (n,), diameter (n,), released (n,) and caught (n,) booleans, optionally
         retired (n,): logs that left the reach are not drawn."""
         value = np.hypot(flow["u"], flow["v"]) if self.field == "speed" else flow["h"]
         self.mesh.set_array(value.ravel())
@@ -92,7 +115,7 @@ class TopViewRenderer:
         self.title.set_text(f"t = {int(minutes):d} min {seconds:04.1f} s")
         self.fig.canvas.draw()
         rgba = np.asarray(self.fig.canvas.buffer_rgba())
-        return Image.fromarray(rgba[..., :3]).quantize(colors=128, method=Image.Quantize.MEDIANCUT)
+        return Image.fromarray(rgba[..., :3])
 
     def close(self) -> None:
         plt.close(self.fig)
@@ -158,6 +181,6 @@ def render_result(path: str | Path, png: str | Path, row: int = -1, field: str =
                     "retired": g["retired"][k].astype(bool) if "retired" in g else False}
     grid = make_geometry(scene).grid
     renderer = TopViewRenderer(grid, scene_obstacles(scene, grid), field=field, vmax=5.0, window=window)
-    renderer.frame(t, flow, logs).convert("RGB").save(png)
+    renderer.image(t, flow, logs).save(png)
     renderer.close()
     return Path(png)

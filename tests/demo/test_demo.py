@@ -38,3 +38,18 @@ def test_unknown_scene_and_existing_output_are_refused(tmp_path, capsys):
     (tmp_path / "bend.h5").write_bytes(b"")
     assert main(["bend", "--quick", "--out", str(tmp_path)]) == 2
     assert "exists" in capsys.readouterr().err
+
+
+def test_the_reference_run_in_a_second_process_equals_the_one_in_process():
+    """The dam-up's baseline computed beside the coupled run is the in-process one, bit for bit."""
+    from taichi_driftwood.config import make_geometry
+    from taichi_driftwood.demo.driftwood import build
+    from taichi_driftwood.demo.reference import ReferenceRun, reference_surface
+
+    scene = build("bend", quick=True)
+    until = 3.0
+    beside = ReferenceRun(scene, until, "cpu", "f64").result()
+    here = reference_surface(scene, make_geometry(scene), until)
+    assert beside.shape == here.shape
+    assert np.array_equal(beside, here)
+    assert np.isfinite(here).all() and np.ptp(here) > 1.0  # a real surface down the sloping bed
