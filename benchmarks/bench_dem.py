@@ -79,8 +79,7 @@ def profile(system, steps: int, repeats: int) -> dict[str, float]:
         for _ in range(k):
             for i in range(n):
                 if ti.static(system.obstacles.count > 0):
-                    if system.near_obstacles[i] != 0:
-                        system.find_obstacle_contacts(i, 0, 1)
+                    system.find_obstacle_contacts(i, 0, 1)
 
     @ti.kernel
     def forces(k: ti.i32):

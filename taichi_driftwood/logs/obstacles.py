@@ -97,12 +97,13 @@ def _rectangle_sdf(points, rect):
     return outside + np.minimum(np.max(q, axis=1), 0.0)
 
 
-def static_bins(obstacles: Obstacles, cell_size: float) -> tuple[np.ndarray, np.ndarray, int]:
-    """Bin every obstacle into the hashed cells within ``REACH_CELLS`` cells of its surface (and all
-    cells inside it). Obstacle ids: bank segments, then circles, then rectangles. Returns the
-    compressed rows (bucket starts, obstacle ids sorted within each bucket) and the hash mask."""
+def static_bins(obstacles: Obstacles, cell_size: float, margin: float = 0.0) -> tuple[np.ndarray, np.ndarray, int]:
+    """Bin every obstacle into the hashed cells within ``REACH_CELLS`` cells plus ``margin`` of its
+    surface (and all cells inside it). Obstacle ids: bank segments, then circles, then rectangles.
+    Returns the compressed rows (bucket starts, obstacle ids sorted within each bucket) and the
+    hash mask."""
     a, b, _, _ = obstacles.bank_segments()
-    reach = REACH_CELLS * cell_size + cell_size * math.sqrt(0.5)  # + half diagonal: cell centres
+    reach = REACH_CELLS * cell_size + margin + cell_size * math.sqrt(0.5)  # + half diagonal: cell centres
     shapes = ([("segment", (a[k], b[k])) for k in range(len(a))]
               + [("circle", c) for c in obstacles.circles]
               + [("rectangle", r) for r in obstacles.rectangles])
@@ -196,18 +197,36 @@ def bank_contact(x, r, a, b, water_normal, owns_end):
     return overlap, -outward
 
 
+@ti.func
+def bank_within(x, r, a, b, water_normal, margin):
+    """Whether a bank segment a-b may touch an element of radius r whose centre lies anywhere within
+    ``margin`` of x (a superset test for the Verlet list of obstacles): its centre is within
+    r + margin of the segment (the vertices act at most that far), or within r + margin of the
+    bank line's water side or behind it, across the span widened by ``margin`` at both ends."""
+    ab = b - a
+    length = ab.norm()
+    s = (x - a).dot(ab) / (length * length)
+    t = ti.math.clamp(s, 0.0, 1.0)
+    gap = x - (a + t * ab)
+    widen = margin / length
+    return gap.norm() < r + margin or (-widen < s < 1.0 + widen and (x - a).dot(water_normal) < r + margin)
+
+
 @ti.data_oriented
 class ObstacleField:
     """The obstacles on the device with their static bins; ``contact(o, x, r)`` gives the geometry
-    of obstacle ``o`` (id as in :func:`static_bins`) with an element."""
+    of obstacle ``o`` (id as in :func:`static_bins`) with an element, ``within(o, x, r, margin)``
+    whether it may touch one that moves at most ``margin`` from x. ``margin``: the bins hold every
+    obstacle within REACH_CELLS cells plus ``margin`` of a cell, so the bin of the cell an element
+    is listed in holds every obstacle it can touch before it has moved ``margin``."""
 
-    def __init__(self, obstacles: Obstacles, cell_size: float):
+    def __init__(self, obstacles: Obstacles, cell_size: float, margin: float = 0.0):
         a, b, normals, owns = obstacles.bank_segments()
         self.n_segments, self.n_circles = len(a), len(obstacles.circles)
         self.n_rectangles = len(obstacles.rectangles)
         self.count = self.n_segments + self.n_circles + self.n_rectangles
         self.cell_size = cell_size
-        starts, ids, self.mask = static_bins(obstacles, cell_size)
+        starts, ids, self.mask = static_bins(obstacles, cell_size, margin)
         ns, nc, nr = max(self.n_segments, 1), max(self.n_circles, 1), max(self.n_rectangles, 1)
         self.segment_start = ti.Vector.field(2, float, ns)          # [m]
         self.segment_end = ti.Vector.field(2, float, ns)            # [m]
@@ -252,16 +271,19 @@ class ObstacleField:
         return bucket_of(cell_of(x, self.cell_size), self.mask)
 
     @ti.func
-    def any_in_box(self, low, high):
-        """Whether any cell touching the box [low, high] has a non-empty bin: if none, no element
-        inside the box can find an obstacle."""
-        lo, hi = cell_of(low, self.cell_size), cell_of(high, self.cell_size)
+    def within(self, o, x, r, margin):
+        """Whether obstacle o may touch an element of radius r whose centre is anywhere within
+        ``margin`` of x. Circles and rectangles: their overlap with radius r + margin at x (their
+        signed distance changes no faster than the element moves); banks: :func:`bank_within`."""
         found = False
-        for cx in range(lo[0], hi[0] + 1):
-            for cy in range(lo[1], hi[1] + 1):
-                b = bucket_of(ti.Vector([cx, cy]), self.mask)
-                if self.bin_start[b + 1] > self.bin_start[b]:
-                    found = True
+        if ti.static(self.n_segments > 0):
+            if o < self.n_segments:
+                found = bank_within(x, r, self.segment_start[o], self.segment_end[o],
+                                    self.segment_water_normal[o], margin)
+        if ti.static(self.n_circles + self.n_rectangles > 0):
+            if o >= self.n_segments:
+                overlap, _ = self.contact(o, x, r + margin)
+                found = overlap > 0.0
         return found
 
     @ti.func

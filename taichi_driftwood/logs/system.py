@@ -4,9 +4,10 @@ What never changes (reference shapes, masses, obstacles and their bins) is set u
 evolves is the log state (centroid, angle, velocity, angular velocity), the element state rebuilt
 from it, and the contact springs. One DEM step is, in the order of the equations:
 
-    relist neighbours              Verlet lists from the hashed cells (neighbours.py), only once an
-                                   element has moved half the skin since the last listing, or after
-                                   set_log_state or a retirement
+    relist neighbours              Verlet lists from the hashed cells (neighbours.py), and of the
+                                   obstacles from their static bins, only once an element has moved
+                                   half the skin since the last listing, or after set_log_state or
+                                   a retirement
     contact_forces                 Eq. 4 with other logs and obstacles, gathered per element (parallel
                                    loop) or each pair once with its reaction scattered (serial loop)
     drag, bed friction             Eq. 1 and grounding, added to the element force
@@ -77,7 +78,7 @@ class LogSystem:
             params.loop == "auto" and (runtime.active() or {}).get("arch", "cpu") == "cpu"
             and self.n_elements <= params.serial_max_elements)
 
-        self.obstacles = ObstacleField(self.obstacles_spec, self.contact_diameter)
+        self.obstacles = ObstacleField(self.obstacles_spec, self.contact_diameter, margin=0.5 * self.skin)
         self._allocate_logs()
         self._allocate_elements()
         self.hash = CellHash(self.n_elements, self.cell_size, capacity)
@@ -131,7 +132,9 @@ class LogSystem:
         self.n_neighbours = ti.field(ti.i32, n)
         self.neighbour_spring = ti.Vector.field(2, float, (n, listed))
         self.listed_at = ti.Vector.field(2, float, n)      # element centre when listed [m]
-        self.near_obstacles = ti.field(ti.i8, n)           # 1: a cell within skin/2 has obstacle bins
+        # Verlet lists of obstacles: those an element may touch before it has moved skin/2 (ascending id)
+        self.obstacle_listed = ti.field(ti.i32, (n, held))
+        self.n_obstacles_listed = ti.field(ti.i32, n)
         self.kept_partner = ti.field(ti.i32, (n, cap))     # springs kept while a list is rebuilt
         self.kept_spring = ti.Vector.field(2, float, (n, cap))
         self.n_kept = ti.field(ti.i32, n)                  # springs kept aside for the relist in progress
@@ -250,8 +253,8 @@ class LogSystem:
     @ti.func
     def finish_list(self, i):
         """Sort element i's new list ascending (deterministic sums), carry the kept springs over
-        (a merge of two ascending lists; new pairs start unloaded) and note where i was listed and
-        whether obstacles are near."""
+        (a merge of two ascending lists; new pairs start unloaded), note where i was listed and list
+        the obstacles it may touch before it has moved skin/2."""
         n = self.n_neighbours[i]
         for a in range(1, n):
             key = self.neighbour[i, a]
@@ -275,8 +278,25 @@ class LogSystem:
             self.neighbour_spring[i, s] = carried
         self.listed_at[i] = self.position[i]
         if ti.static(self.obstacles.count > 0):
-            x = self.position[i]
-            self.near_obstacles[i] = ti.i8(self.obstacles.any_in_box(x - 0.5 * self.skin, x + 0.5 * self.skin))
+            self.list_obstacles(i)
+
+    @ti.func
+    def list_obstacles(self, i):
+        """Element i's Verlet list of obstacles: those of its cell's static bin (ascending id) that
+        it may touch before it has moved skin/2 (ObstacleField.within); the bins reach skin/2
+        further than an element can touch, so none is missed."""
+        x, r = self.position[i], self.radius[i]
+        n = 0
+        b = self.obstacles.bin_of(x)
+        for k in range(self.obstacles.bin_start[b], self.obstacles.bin_start[b + 1]):
+            o = self.obstacles.bin_item[k]
+            if self.obstacles.within(o, x, r, 0.5 * self.skin):
+                if n < self.params.contact_capacity:
+                    self.obstacle_listed[i, n] = o
+                    n += 1
+                else:
+                    ti.atomic_add(self.contact_overflow[None], 1)
+        self.n_obstacles_listed[i] = n
 
     @ti.func
     def relist_half(self):
@@ -294,15 +314,14 @@ class LogSystem:
 
     @ti.func
     def find_obstacle_contacts(self, i, old, new):
-        """Obstacles overlapping element i, from its cell's static bin (ascending id), with the
-        springs carried from the last step: a contact that lasts keeps its springs, a new one
-        starts unloaded, one that opened is forgotten (both lists ascending: a merge)."""
+        """Obstacles overlapping element i, from its Verlet list (ascending id), with the springs
+        carried from the last step: a contact that lasts keeps its springs, a new one starts
+        unloaded, one that opened is forgotten (both lists ascending: a merge)."""
         x, r = self.position[i], self.radius[i]
         n = 0
         t = 0
-        b = self.obstacles.bin_of(x)
-        for k in range(self.obstacles.bin_start[b], self.obstacles.bin_start[b + 1]):
-            o = self.obstacles.bin_item[k]
+        for k in range(self.n_obstacles_listed[i]):
+            o = self.obstacle_listed[i, k]
             overlap, _ = self.obstacles.contact(o, x, r)
             if overlap > 0.0:
                 if n < self.params.contact_capacity:
@@ -439,10 +458,7 @@ class LogSystem:
                         self.gather_neighbours(i)
                         self.finish_list(i)
                 if ti.static(self.obstacles.count > 0):
-                    if self.near_obstacles[i] != 0:
-                        self.find_obstacle_contacts(i, old, new)
-                    else:
-                        self.n_obstacle_contacts[new, i] = 0
+                    self.find_obstacle_contacts(i, old, new)
                 contact, torque, deepest = self.contact_forces(i, new, pair_once)
                 self.force[i] = contact + self.fluid_and_bed_forces(i)
                 self.torque[i] = torque

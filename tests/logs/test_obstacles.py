@@ -100,3 +100,35 @@ def test_ten_m_per_s_log_into_the_side_of_another_does_not_pass_through():
         n = system.n_elements // 2
         target = system.log_state()["centroid"][1, 0]
         assert x[:n, 0].max() < target       # the striking log's tip never crosses the target's axis
+
+
+def test_obstacle_lists_find_the_contacts_of_a_search_every_step():
+    """The Verlet list of obstacles (listed within r + skin/2, relisted after skin/2 of motion)
+    misses no contact: logs thrown at 4 m/s across a wavy channel of 0.3 m bank segments (vertices
+    everywhere), a skewed rectangular pier and a tree give bitwise the state of skin 0, where every
+    step lists only what touches."""
+    x = np.arange(-10.0, 30.0, 0.3)
+    wave = 0.5 * np.sin(x / 2.0)
+    banks = dict(left_bank=np.stack([x, wave], axis=1), right_bank=np.stack([x, 6.0 + wave], axis=1),
+                 rectangles=[[10.0, 2.0, 1.0, 0.3, 0.4]], circles=[[11.0, 4.5, 0.4]])
+    rng = np.random.default_rng(5)
+    n = 20
+    centroids = np.column_stack([rng.uniform(-4.0, 6.0, n), rng.uniform(1.2, 4.8, n)])
+    angles = rng.uniform(0.0, np.pi, n)
+    velocities = np.column_stack([np.full(n, 4.0), rng.uniform(-3.0, 3.0, n)])
+
+    def run(skin):
+        system = LogSystem([LogShape(2.0, 0.2)] * n, centroids, angles, velocities, obstacles=Obstacles(**banks),
+                           params=DemParams(skin=skin, loop="serial"))
+        system.set_flow([3.0, -1.5])
+        touched = 0
+        for _ in range(40):
+            system.advance(50)
+            touched = max(touched, int(system.n_obstacle_contacts.to_numpy().sum()))
+        return system, touched
+
+    (every_step, touched), (listed, _) = run(0.0), run(None)
+    assert listed.skin > 0 and touched > 5
+    assert not np.isnan(listed.element_positions()).any()
+    np.testing.assert_array_equal(every_step.element_positions(), listed.element_positions())
+    np.testing.assert_array_equal(every_step.element_velocities(), listed.element_velocities())
