@@ -70,7 +70,7 @@ def profile(system, steps: int, repeats: int) -> dict[str, float]:
         ti.loop_config(serialize=True)
         for _ in range(k):
             system.relist_now[None] = 1
-            system.hash.rebin(system.position, system.relist_now)
+            system.hash.rebin(system.position, system.relist_now, system.element_retired)
             system.relist_half()
 
     @ti.kernel

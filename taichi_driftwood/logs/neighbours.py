@@ -65,14 +65,15 @@ class CellHash:
         self.overflow = ti.field(ti.i32, ())                     # elements that found a full bucket
 
     @ti.func
-    def rebin(self, position: ti.template(), stale: ti.template()):
-        """Empty the buckets of the last binning, then bin every element by its cell; only when the
-        0-d flag ``stale`` is set (tested inside each loop, so that both stay parallel)."""
+    def rebin(self, position: ti.template(), stale: ti.template(), skip: ti.template()):
+        """Empty the buckets of the last binning, then bin every element by its cell, but those
+        with ``skip[i] != 0``; only when the 0-d flag ``stale`` is set (tested inside each loop, so
+        that both stay parallel)."""
         for i in range(self.n_items):
             if stale[None] != 0:
                 self.count[self.bucket[i]] = 0
         for i in range(self.n_items):
-            if stale[None] != 0:
+            if stale[None] != 0 and skip[i] == 0:
                 c = cell_of(position[i], self.cell_size)
                 b = bucket_of(c, self.mask)
                 self.cell[i] = c

@@ -115,6 +115,7 @@ class LogSystem:
         self.spin_inertia = ti.field(float, n)             # I_p [kg m2]
         self.offset = ti.field(float, n)                   # reference position along the axis [m]
         self.log_of = ti.field(ti.i32, n)                  # owning log
+        self.element_retired = ti.field(ti.i8, n)          # 1: its log is retired (not binned: no partner)
         self.force = ti.Vector.field(2, float, n)          # total force of the step [N]
         self.torque = ti.field(float, n)                   # contact torque about the centre [N m]
         self.flow_velocity = ti.Vector.field(2, float, n)  # depth-averaged flow at the element [m/s]
@@ -200,13 +201,15 @@ class LogSystem:
 
     @ti.func
     def is_listed_pair(self, log_i, j, x, reach_i, c):
-        """Whether element j, found in the bucket of cell c, is of another log than log_i and not
-        retired, in cell c itself (two cells may share a bucket) and within r_i + r_j + skin of x = x_i."""
+        """Whether element j, found in the bucket of cell c, is of another log than log_i, within
+        r_i + r_j + skin of x = x_i and in cell c itself (two cells may share a bucket; compared only
+        for the few candidates within reach). Retired elements are not binned: never found."""
         gap = self.position[j] - x
         reach = reach_i + self.radius[j]
-        log = self.log_of[j]
-        return (log != log_i and self.retired[log] == 0 and gap.dot(gap) < reach * reach
-                and (self.hash.cell[j] == c).all())
+        listed = False
+        if self.log_of[j] != log_i and gap.dot(gap) < reach * reach:
+            listed = (self.hash.cell[j] == c).all()
+        return listed
 
     @ti.func
     def append_neighbour(self, i, j):
@@ -307,7 +310,7 @@ class LogSystem:
             self.keep_springs(i)
             self.n_neighbours[i] = 0
         for i in range(self.n_elements):
-            if self.retired[self.log_of[i]] == 0:
+            if self.element_retired[i] == 0:
                 self.scatter_half_neighbours(i)
         for i in range(self.n_elements):
             self.finish_list(i)
@@ -446,7 +449,7 @@ class LogSystem:
                 self.torque[i] = 0.0
                 self.n_element_contacts[i] = 0
         for i in range(self.n_elements):
-            if self.retired[self.log_of[i]] != 0:   # left the reach: no contacts, no forces
+            if self.element_retired[i] != 0:   # left the reach: no contacts, no forces
                 self.force[i] = ti.Vector([0.0, 0.0])
                 self.torque[i] = 0.0
                 self.n_element_contacts[i] = 0
@@ -512,9 +515,9 @@ class LogSystem:
         """One DEM step (``pair_once``: only inside a serialized loop, see :meth:`element_forces`)."""
         if ti.static(pair_once):   # serial: no loops over the elements at all unless relisting
             if self.relist_now[None] != 0:
-                self.hash.rebin(self.position, self.relist_now)
+                self.hash.rebin(self.position, self.relist_now, self.element_retired)
         else:
-            self.hash.rebin(self.position, self.relist_now)
+            self.hash.rebin(self.position, self.relist_now, self.element_retired)
         self.element_forces(pair_once)
         self.rigid_correction()
         self.parity[None] = 1 - self.parity[None]
@@ -562,6 +565,7 @@ class LogSystem:
                     self.log_velocity[l] = ti.Vector([0.0, 0.0])
                     self.omega[l] = 0.0
                     for k in range(self.first[l], self.first[l] + self.count[l]):
+                        self.element_retired[k] = ti.i8(1)
                         self.velocity[k] = ti.Vector([0.0, 0.0])
                         self.spin[k] = 0.0
                         self.n_neighbours[k] = 0
@@ -602,6 +606,7 @@ class LogSystem:
         for slot, i in self.n_obstacle_contacts:
             self.n_obstacle_contacts[slot, i] = 0
         for i in range(self.n_elements):
+            self.element_retired[i] = ti.i8(0)
             self.n_neighbours[i] = 0
             self.n_element_contacts[i] = 0
 
