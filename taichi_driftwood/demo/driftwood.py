@@ -8,7 +8,8 @@ upstream edge.
 
 Writes to OUT (default ``out/<scene>``): <scene>.gif (top view: flow speed, logs to scale, caught
 logs red), <scene>.h5 + .xdmf (flow snapshots, diagnostics, log states), accumulation.png,
-profiles.png, final.png; then prints a summary (logs caught per pier, dam-up, run time).
+profiles.png, final.png; then prints a summary (logs caught per pier, dam-up, run time). The run
+without logs behind the dam-up goes on in a second process meanwhile (demo/reference.py).
 
 ``--quick`` is a smoke run (30 logs, 20 s after the release); ``--paper`` the paper's numerics
 (cells 5 m x 1 m, dt = 5e-4 s) and its 20 minutes.
