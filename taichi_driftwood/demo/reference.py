@@ -70,6 +70,11 @@ class ReferenceRun:
             raise RuntimeError(f"reference run without logs: {value}")
         return value
 
+    @property
+    def alive(self) -> bool:
+        """Whether the second process is still running."""
+        return self._process.is_alive()
+
     def cancel(self) -> None:
         """Stop the second process (the coupled run ended early: its reference time changed)."""
         if self._process.is_alive():

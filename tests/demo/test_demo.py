@@ -53,3 +53,13 @@ def test_the_reference_run_in_a_second_process_equals_the_one_in_process():
     assert beside.shape == here.shape
     assert np.array_equal(beside, here)
     assert np.isfinite(here).all() and np.ptp(here) > 1.0  # a real surface down the sloping bed
+
+
+def test_a_cancelled_reference_run_stops_its_process():
+    """A coupled run that ended early stops the second process at once (its time no longer fits)."""
+    from taichi_driftwood.demo.driftwood import build
+    from taichi_driftwood.demo.reference import ReferenceRun
+
+    run = ReferenceRun(build("bend", quick=True), 80.0, "cpu", "f64")
+    run.cancel()
+    assert not run.alive
