@@ -49,11 +49,10 @@ class ReferenceRun:
     """The flow-only run to ``until`` in a second process (spawned: a fresh Taichi runtime)."""
 
     def __init__(self, scene, until: float, arch: str, precision: str):
-        self.until = float(until)
         context = multiprocessing.get_context("spawn")
         self._receiver, sender = context.Pipe(duplex=False)
         self._process = context.Process(target=_reference_worker, name="reference-flow", daemon=True,
-                                        args=(scene.to_toml_text(), self.until, arch, precision, sender))
+                                        args=(scene.to_toml_text(), float(until), arch, precision, sender))
         self._process.start()
         sender.close()  # the child holds the only sending end: its death ends the pipe
 

@@ -97,7 +97,7 @@ def _rectangle_sdf(points, rect):
     return outside + np.minimum(np.max(q, axis=1), 0.0)
 
 
-def static_bins(obstacles: Obstacles, cell_size: float, margin: float = 0.0) -> tuple[np.ndarray, np.ndarray, int]:
+def static_bins(obstacles: Obstacles, cell_size: float, margin: float) -> tuple[np.ndarray, np.ndarray, int]:
     """Bin every obstacle into the hashed cells within ``REACH_CELLS`` cells plus ``margin`` of its
     surface (and all cells inside it). Obstacle ids: bank segments, then circles, then rectangles.
     Returns the compressed rows (bucket starts, obstacle ids sorted within each bucket) and the
@@ -220,7 +220,7 @@ class ObstacleField:
     obstacle within REACH_CELLS cells plus ``margin`` of a cell, so the bin of the cell an element
     is listed in holds every obstacle it can touch before it has moved ``margin``."""
 
-    def __init__(self, obstacles: Obstacles, cell_size: float, margin: float = 0.0):
+    def __init__(self, obstacles: Obstacles, cell_size: float, margin: float):
         a, b, normals, owns = obstacles.bank_segments()
         self.n_segments, self.n_circles = len(a), len(obstacles.circles)
         self.n_rectangles = len(obstacles.rectangles)
