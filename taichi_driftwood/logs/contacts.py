@@ -65,7 +65,14 @@ def contact_force_on_element(force, normal):
 
 
 @ti.func
-def element_drag(rho_w, C_D, diameter, u_flow, u_element):
-    """Eq. 1: F_D = 1/2 rho C_D A2 d^2 |u - u_i| (u - u_i)."""
+def drag_factor(rho_w, C_D, diameter):
+    """1/2 rho C_D A2 d^2 of Eq. 1 [kg/m]: the drag is this times |u - u_i| (u - u_i)."""
+    return 0.5 * rho_w * C_D * A2 * diameter * diameter
+
+
+@ti.func
+def element_drag(factor, u_flow, u_element):
+    """Eq. 1: F_D = 1/2 rho C_D A2 d^2 |u - u_i| (u - u_i), with ``factor`` = 1/2 rho C_D A2 d^2
+    (:func:`drag_factor`, scaled by the wetted fraction where grounded)."""
     slip = u_flow - u_element
-    return 0.5 * rho_w * C_D * A2 * diameter * diameter * slip.norm() * slip
+    return factor * slip.norm() * slip

@@ -9,20 +9,11 @@ from __future__ import annotations
 
 import taichi as ti
 
-from .contacts import cross
-
 
 @ti.func
 def axis_of(angle):
     """Unit vector along a log at ``angle`` (anticlockwise from +x)."""
     return ti.Vector([ti.cos(angle), ti.sin(angle)])
-
-
-@ti.func
-def rotational_velocity_term(mass, velocity, q, spin_inertia, spin):
-    """One element's share of I R in Eq. 6, mass-weighted: m (u x q), minus its own spin's
-    angular momentum I_p w (Eq. 3), which enters R with the same sign convention (R = -omega)."""
-    return mass * cross(velocity, q) - spin_inertia * spin
 
 
 @ti.func

@@ -24,12 +24,12 @@ import taichi as ti
 
 from .. import runtime
 from ..state import field_arrays, load_field_arrays
-from .contacts import contact_force_on_element, element_drag, pair_relative_velocity, spring_dashpot
+from .contacts import contact_force_on_element, cross, drag_factor, element_drag, pair_relative_velocity, spring_dashpot
 from .grounding import bed_friction, bed_normal_force, draft_fraction, frontal_wet_fraction, wet_frontal_fraction
 from .neighbours import HALF_STENCIL, NEIGHBOUR_CELLS, CellHash, bucket_of
 from .obstacles import ObstacleField, Obstacles
 from .params import SKIN_FRACTION, DemFeatures, DemParams, stable_dt
-from .rigid import axis_of, rigid_velocity, rotational_velocity_term, wrap_angle
+from .rigid import axis_of, rigid_velocity, wrap_angle
 from .shapes import LogShape, reference_log
 
 HISTORY_SLOTS = 2          # contact histories are double-buffered: read one parity, write the other
@@ -111,8 +111,6 @@ class LogSystem:
         self.velocity = ti.Vector.field(2, float, n)       # element velocity, Eq. 8 [m/s]
         self.spin = ti.field(float, n)                     # element spin = the log's omega [rad/s]
         self.radius = ti.field(float, n)                   # [m]
-        self.mass = ti.field(float, n)                     # added-mass element mass m_e [kg]
-        self.spin_inertia = ti.field(float, n)             # I_p [kg m2]
         self.offset = ti.field(float, n)                   # reference position along the axis [m]
         self.log_of = ti.field(ti.i32, n)                  # owning log
         self.element_retired = ti.field(ti.i8, n)          # 1: its log is retired (not binned: no partner)
@@ -120,6 +118,8 @@ class LogSystem:
         self.torque = ti.field(float, n)                   # contact torque about the centre [N m]
         self.flow_velocity = ti.Vector.field(2, float, n)  # depth-averaged flow at the element [m/s]
         self.flow_depth = ti.field(float, n)               # flow depth at the element [m]
+        self.drag_coefficient = ti.field(float, n)         # 1/2 rho C_D A2 d^2 x wetted fraction [kg/m]
+        self.bed_load = ti.field(float, n)                 # submerged weight carried by the bed [N]
         self.drag_impulse = ti.Vector.field(2, float, n)   # sum of F_D dt since the reset [N s]
         self.overlap_peak = ti.field(float, n)             # largest overlap since the reset [m]
         self.volume = ti.field(float, n)                   # A3 d^3 [m3]
@@ -155,9 +155,7 @@ class LogSystem:
         density = np.concatenate([np.full(len(r.offsets), s.density) for s, r in zip(shapes, logs)])
         draft = np.array([draft_fraction(sigma, self.params.rho_w) for sigma in density])
         radii = np.concatenate([ref.radii for ref in logs])
-        columns = [radii, np.concatenate([ref.masses for ref in logs]),
-                   np.concatenate([ref.spin_inertias for ref in logs]),
-                   np.concatenate([ref.offsets for ref in logs]), np.concatenate([ref.volumes for ref in logs]),
+        columns = [radii, np.concatenate([ref.offsets for ref in logs]), np.concatenate([ref.volumes for ref in logs]),
                    density, draft * 2.0 * radii, np.array([frontal_wet_fraction(x) for x in draft]),
                    np.repeat(np.arange(self.n_logs), [len(r.offsets) for r in logs])]
         return np.stack(columns, axis=1)
@@ -167,14 +165,12 @@ class LogSystem:
         """Copy the constants in (one kernel: no per-field copy kernels to compile)."""
         for i in range(self.n_elements):
             self.radius[i] = elements[i, 0]
-            self.mass[i] = elements[i, 1]
-            self.spin_inertia[i] = elements[i, 2]
-            self.offset[i] = elements[i, 3]
-            self.volume[i] = elements[i, 4]
-            self.density[i] = elements[i, 5]
-            self.draft[i] = elements[i, 6]
-            self.afloat_wet_fraction[i] = elements[i, 7]
-            self.log_of[i] = ti.cast(elements[i, 8], ti.i32)
+            self.offset[i] = elements[i, 1]
+            self.volume[i] = elements[i, 2]
+            self.density[i] = elements[i, 3]
+            self.draft[i] = elements[i, 4]
+            self.afloat_wet_fraction[i] = elements[i, 5]
+            self.log_of[i] = ti.cast(elements[i, 6], ti.i32)
             self.flow_depth[i] = DEEP_WATER
         for l in range(self.n_logs):
             self.first[l] = ti.cast(logs[l, 0], ti.i32)
@@ -413,21 +409,32 @@ class LogSystem:
         return total, torque, deepest
 
     @ti.func
+    def fluid_factors(self, i):
+        """What the drag and the bed friction of element i take from the flow at it, which is fixed
+        within an advance: Eq. 1's 1/2 rho C_D A2 d^2, scaled by the wetted frontal fraction where
+        grounded, and the submerged weight the bed carries (docs/logs.md, Grounding)."""
+        d = 2.0 * self.radius[i]
+        if ti.static(self.features.drag):
+            factor = drag_factor(self.params.rho_w, self.params.C_D, d)
+            if ti.static(self.features.grounding):
+                if self.flow_depth[i] < self.draft[i]:
+                    factor *= wet_frontal_fraction(self.flow_depth[i] / d) / self.afloat_wet_fraction[i]
+            self.drag_coefficient[i] = factor
+        if ti.static(self.features.grounding):
+            self.bed_load[i] = bed_normal_force(self.params.g, self.params.rho_w, self.density[i], self.volume[i],
+                                                self.flow_depth[i], d)
+
+    @ti.func
     def fluid_and_bed_forces(self, i):
         """Eq. 1 drag from the local flow, scaled by the wetted frontal fraction where grounded,
         plus Coulomb bed friction from the submerged weight (docs/logs.md, Grounding)."""
         total = ti.Vector([0.0, 0.0])
-        d = 2.0 * self.radius[i]
         if ti.static(self.features.drag):
-            drag = element_drag(self.params.rho_w, self.params.C_D, d, self.flow_velocity[i], self.velocity[i])
-            if ti.static(self.features.grounding):
-                if self.flow_depth[i] < self.draft[i]:
-                    drag *= wet_frontal_fraction(self.flow_depth[i] / d) / self.afloat_wet_fraction[i]
+            drag = element_drag(self.drag_coefficient[i], self.flow_velocity[i], self.velocity[i])
             self.drag_impulse[i] += drag * self.params.dt
             total += drag
         if ti.static(self.features.grounding):
-            normal = bed_normal_force(self.params.g, self.params.rho_w, self.density[i], self.volume[i],
-                                      self.flow_depth[i], d)
+            normal = self.bed_load[i]
             if normal > 0.0:   # afloat (most elements): no friction to compute
                 total += bed_friction(self.velocity[i], normal, self.params.mu_bed, self.params.bed_slip_speed)
         return total
@@ -465,49 +472,57 @@ class LogSystem:
                 contact, torque, deepest = self.contact_forces(i, new, pair_once)
                 self.force[i] = contact + self.fluid_and_bed_forces(i)
                 self.torque[i] = torque
-                self.overlap_peak[i] = ti.max(self.overlap_peak[i], deepest)
+                if deepest > 0.0:
+                    self.overlap_peak[i] = ti.max(self.overlap_peak[i], deepest)
 
     @ti.func
     def place_elements(self, l, R):
-        """Elements of log l rebuilt from its reference shape (exact shape), velocities by Eq. 8.
-        Returns the largest squared distance of its elements from where they were listed [m2]."""
+        """Elements of log l rebuilt from its reference shape (exact shape), velocities by Eq. 8."""
         axis = axis_of(self.angle[l])
-        moved = 0.0
         for k in range(self.first[l], self.first[l] + self.count[l]):
             q = self.offset[k] * axis
             self.position[k] = self.centroid[l] + q
             self.velocity[k] = rigid_velocity(self.log_velocity[l], q, R)
             self.spin[k] = self.omega[l]
-            shift = self.position[k] - self.listed_at[k]
-            moved = ti.max(moved, shift.dot(shift))
-        return moved
+
+    @ti.func
+    def moved_since_listed(self, l):
+        """The largest squared distance of log l's elements from where they were listed [m2]. All
+        were listed at once, so element k moved by dc + q_k da (centroid and axis changes), whose
+        square is convex along the log: the largest is at one of the two end elements."""
+        tip, butt = self.first[l], self.first[l] + self.count[l] - 1
+        a, b = self.position[tip] - self.listed_at[tip], self.position[butt] - self.listed_at[butt]
+        return ti.max(a.dot(a), b.dot(b))
 
     @ti.func
     def rigid_correction(self):
         """Eqs. 5-9 per log: element velocities advanced by their forces (Eqs. 1-3), then
         T = sum m u / M (Eq. 5) and R = sum (m u x q - I_p w) / I (Eq. 6, mass-weighted, the
         elements' own spin included), omega = -R; the log moves as a whole (Eq. 9 for the centroid
-        and the angle) and its elements are rebuilt by Eq. 8."""
+        and the angle) and its elements are rebuilt by Eq. 8.
+
+        The sums are taken in closed form: the elements moved with their log at the last step
+        (Eq. 8), so with u = u_old + F dt / m and w = -R_old + tau dt / I_p, sum m u = M T_old +
+        dt sum F and sum (m u x q - I_p w) = I R_old + dt sum (F x q - tau) (sum m q = 0 about the
+        centroid, I = sum m q^2 + sum I_p): only the forces are read per element."""
         dt = self.params.dt
         for l in range(self.n_logs):
             if self.retired[l] == 0:   # a retired log stays where it left the reach
                 axis = axis_of(self.angle[l])
-                momentum = ti.Vector([0.0, 0.0])
+                force = ti.Vector([0.0, 0.0])
                 moment = 0.0
                 for k in range(self.first[l], self.first[l] + self.count[l]):
-                    u = self.velocity[k] + self.force[k] / self.mass[k] * dt
-                    w = self.spin[k] + self.torque[k] / self.spin_inertia[k] * dt
-                    momentum += self.mass[k] * u
-                    moment += rotational_velocity_term(self.mass[k], u, self.offset[k] * axis,
-                                                       self.spin_inertia[k], w)
-                T = momentum / self.log_mass[l]
-                R = moment / self.log_inertia[l]
+                    f = self.force[k]
+                    force += f
+                    moment += cross(f, self.offset[k] * axis) - self.torque[k]
+                T = self.log_velocity[l] + force / self.log_mass[l] * dt
+                R = moment / self.log_inertia[l] * dt - self.omega[l]
                 self.log_velocity[l] = T
                 self.omega[l] = -R
                 self.centroid[l] += T * dt
                 self.angle[l] = wrap_angle(self.angle[l] - R * dt)
-                moved = self.place_elements(l, R)
-                if moved > (0.5 * self.skin) ** 2:   # Verlet: a pair may now touch that was not listed
+                self.place_elements(l, R)
+                if self.moved_since_listed(l) > (0.5 * self.skin) ** 2:   # Verlet: a pair may now touch that was not listed
                     self.relist_next[None] = 1
 
     @ti.func
@@ -527,9 +542,16 @@ class LogSystem:
     @ti.kernel
     def _advance_serial(self, n_substeps: ti.i32):
         """n DEM steps in one launch, the steps serialized (small systems on the cpu)."""
+        for i in range(self.n_elements):
+            self.fluid_factors(i)
         ti.loop_config(serialize=True)
         for _ in range(n_substeps):
             self.step(True)
+
+    @ti.kernel
+    def _fluid_factors(self):
+        for i in range(self.n_elements):
+            self.fluid_factors(i)
 
     @ti.kernel
     def _advance_parallel(self):
@@ -543,6 +565,7 @@ class LogSystem:
         if self.serial:
             self._advance_serial(n_substeps)
         else:
+            self._fluid_factors()
             for _ in range(n_substeps):
                 self._advance_parallel()
         self.steps += n_substeps
@@ -606,9 +629,9 @@ class LogSystem:
         for slot, i in self.n_obstacle_contacts:
             self.n_obstacle_contacts[slot, i] = 0
         for i in range(self.n_elements):
+            self.n_element_contacts[i] = 0
             self.element_retired[i] = ti.i8(0)
             self.n_neighbours[i] = 0
-            self.n_element_contacts[i] = 0
 
     @ti.kernel
     def _read_log_state(self, state: ti.types.ndarray()):

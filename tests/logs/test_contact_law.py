@@ -8,11 +8,11 @@ import pytest
 import taichi as ti
 
 from taichi_driftwood.logs import DemParams
-from taichi_driftwood.logs.contacts import element_drag, spring_dashpot
+from taichi_driftwood.logs.contacts import drag_factor, element_drag, spring_dashpot
 from taichi_driftwood.logs.grounding import (draft_fraction, frontal_wet_fraction, submerged_fraction,
                                              submerged_volume_fraction, wet_frontal_fraction)
 from taichi_driftwood.logs.obstacles import bank_contact, circle_contact, rectangle_contact
-from taichi_driftwood.logs.rigid import rigid_velocity, rotational_velocity_term
+from taichi_driftwood.logs.rigid import rigid_velocity
 
 ROUND_OFF = 1e-12   # f64 arithmetic of a few operations on O(1e3) values
 P = DemParams()
@@ -71,7 +71,7 @@ def test_element_drag_matches_eq1():
 
     @ti.kernel
     def run():
-        out[None] = element_drag(P.rho_w, P.C_D, 0.2, ti.Vector([2.0, 1.0]), ti.Vector([0.5, -1.0]))
+        out[None] = element_drag(drag_factor(P.rho_w, P.C_D, 0.2), ti.Vector([2.0, 1.0]), ti.Vector([0.5, -1.0]))
 
     run()
     slip = np.array([1.5, 2.0])
@@ -158,22 +158,17 @@ def test_rotational_velocity_sign_is_minus_omega():
     """MODEL.md section 2: with the cross products of Eq. 6 as written, R = -omega in 2D."""
     omega, qs = 0.7, np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 2.0]])
     m = 3.0
-    out = ti.field(float, ())
+    us = omega * np.stack([-qs[:, 1], qs[:, 0]], axis=1)   # anticlockwise rotation omega z x q
+    R = np.sum(m * (us[:, 0] * qs[:, 1] - us[:, 1] * qs[:, 0])) / (m * 6.0)   # Eq. 6, I = m sum q^2
+    assert R == pytest.approx(-omega, rel=ROUND_OFF)
     vel = ti.Vector.field(2, float, len(qs))
     q_f = ti.Vector.field(2, float, len(qs))
     q_f.from_numpy(qs)
 
     @ti.kernel
     def run():
-        total = 0.0
-        for k in ti.static(range(len(qs))):
-            u = omega * ti.Vector([-q_f[k][1], q_f[k][0]])   # anticlockwise rotation omega z x q
-            total += rotational_velocity_term(m, u, q_f[k], 0.0, 0.0)
-        R = total / (m * 6.0)                               # I = m sum q^2 = 6 m
-        out[None] = R
         for k in ti.static(range(len(qs))):
             vel[k] = rigid_velocity(ti.Vector([0.0, 0.0]), q_f[k], R)
 
     run()
-    assert out[None] == pytest.approx(-omega, rel=ROUND_OFF)
     np.testing.assert_allclose(vel.to_numpy(), omega * np.stack([-qs[:, 1], qs[:, 0]], axis=1), atol=ROUND_OFF)
