@@ -87,8 +87,10 @@ def damped_oscillator_dt(stiffness: float, damping: float, mass: float) -> float
 def stable_dt(params: DemParams, shapes: list[LogShape]) -> float:
     """Stable time step bound [s] of the contact law for the smallest element among ``shapes``.
 
-    The stiffest modes are two free elements of the smallest mass, in normal and in tangential
-    contact (see the mass fractions above); rigid logs of several elements only add mass.
+    The modes bounded are two free elements of the smallest mass, in normal and in tangential
+    contact (see the mass fractions above). A stack of three or more logs side by side has a mode
+    up to sqrt(2) faster, with twice the damping (docs/logs.md, Time step): the presets keep dt at
+    about half this bound or less.
     """
     from .shapes import reference_log
 
