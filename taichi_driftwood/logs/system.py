@@ -24,7 +24,8 @@ import taichi as ti
 
 from .. import runtime
 from ..state import field_arrays, load_field_arrays
-from .contacts import contact_force_on_element, cross, drag_factor, element_drag, pair_relative_velocity, spring_dashpot
+from .contacts import (contact_force_on_element, cross, drag_factor, element_drag, pair_relative_velocity,
+                       spring_dashpot)
 from .grounding import bed_friction, bed_normal_force, draft_fraction, frontal_wet_fraction, wet_frontal_fraction
 from .neighbours import HALF_STENCIL, NEIGHBOUR_CELLS, CellHash, bucket_of
 from .obstacles import ObstacleField, Obstacles
@@ -522,8 +523,8 @@ class LogSystem:
                 self.centroid[l] += T * dt
                 self.angle[l] = wrap_angle(self.angle[l] - R * dt)
                 self.place_elements(l, R)
-                if self.moved_since_listed(l) > (0.5 * self.skin) ** 2:   # Verlet: a pair may now touch that was not listed
-                    self.relist_next[None] = 1
+                if self.moved_since_listed(l) > (0.5 * self.skin) ** 2:   # Verlet: a pair may now touch
+                    self.relist_next[None] = 1                             # that was not listed
 
     @ti.func
     def step(self, pair_once: ti.template()):
@@ -550,6 +551,7 @@ class LogSystem:
 
     @ti.kernel
     def _fluid_factors(self):
+        """The drag and bed factors of every element, before the parallel loop's steps."""
         for i in range(self.n_elements):
             self.fluid_factors(i)
 
@@ -629,9 +631,9 @@ class LogSystem:
         for slot, i in self.n_obstacle_contacts:
             self.n_obstacle_contacts[slot, i] = 0
         for i in range(self.n_elements):
-            self.n_element_contacts[i] = 0
             self.element_retired[i] = ti.i8(0)
             self.n_neighbours[i] = 0
+            self.n_element_contacts[i] = 0
 
     @ti.kernel
     def _read_log_state(self, state: ti.types.ndarray()):

@@ -55,6 +55,7 @@ def test_closed_form_sums_equal_eqs_5_and_6_over_the_elements():
     system.advance(1)
     force, torque = system.force.to_numpy(), system.torque.to_numpy()
     assert system.contact_count() > 0 and np.abs(torque).max() > 0.0
+    after = system.log_state()
     refs = [reference_log(shape, params) for shape in shapes]
     start = 0
     for l, ref in enumerate(refs):
@@ -66,6 +67,5 @@ def test_closed_form_sums_equal_eqs_5_and_6_over_the_elements():
         w = w_old[k] + torque[k] / ref.spin_inertias * params.dt
         T = np.sum(ref.masses[:, None] * u, axis=0) / ref.mass
         R = np.sum(ref.masses * (u[:, 0] * q[:, 1] - u[:, 1] * q[:, 0]) - ref.spin_inertias * w) / ref.inertia
-        after = system.log_state()
         np.testing.assert_allclose(after["velocity"][l], T, rtol=0, atol=1e-12)
         assert after["omega"][l] == pytest.approx(-R, abs=1e-12)
