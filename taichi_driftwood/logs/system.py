@@ -543,15 +543,13 @@ class LogSystem:
     @ti.kernel
     def _advance_serial(self, n_substeps: ti.i32):
         """n DEM steps in one launch, the steps serialized (small systems on the cpu)."""
-        for i in range(self.n_elements):
-            self.fluid_factors(i)
         ti.loop_config(serialize=True)
         for _ in range(n_substeps):
             self.step(True)
 
     @ti.kernel
     def _fluid_factors(self):
-        """The drag and bed factors of every element, before the parallel loop's steps."""
+        """The drag and bed factors of every element, from the flow at it, before an advance's steps."""
         for i in range(self.n_elements):
             self.fluid_factors(i)
 
@@ -564,10 +562,10 @@ class LogSystem:
         """Run ``n_substeps`` DEM steps of ``params.dt``; raises if a capacity overflowed. The
         neighbour lists are rebuilt after :meth:`set_log_state` and whenever an element moved skin/2
         (not at every call: between calls only the flow at the elements changes)."""
+        self._fluid_factors()
         if self.serial:
             self._advance_serial(n_substeps)
         else:
-            self._fluid_factors()
             for _ in range(n_substeps):
                 self._advance_parallel()
         self.steps += n_substeps
