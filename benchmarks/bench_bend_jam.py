@@ -57,6 +57,8 @@ def main():
     p.add_argument("--profile", action="store_true")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--skin-fraction", type=float, help="Verlet skin / smallest element diameter (default: the package's)")
+    p.add_argument("--partial-relist-max", type=float,
+                   help="DemParams.partial_relist_max (default: the package's; 0: every relist rebuilds every list)")
     args = p.parse_args()
     if (args.save is None) == (args.load is None):
         p.error("give one of --save and --load")
@@ -65,6 +67,10 @@ def main():
     if args.skin_fraction is not None:
         from taichi_driftwood.logs import system
         system.SKIN_FRACTION = args.skin_fraction
+    if args.partial_relist_max is not None:
+        import functools
+        from taichi_driftwood import build_logs
+        build_logs.DemParams = functools.partial(build_logs.DemParams, partial_relist_max=args.partial_relist_max)
     print(machine_line("cpu", "f64", args.threads))
     scene, sim = build(args.scene, args.preset, args.until + 1.0)
     if args.save:

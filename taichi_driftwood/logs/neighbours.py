@@ -74,15 +74,32 @@ class CellHash:
                 self.count[self.bucket[i]] = 0
         for i in range(self.n_items):
             if stale[None] != 0 and skip[i] == 0:
-                c = cell_of(position[i], self.cell_size)
-                b = bucket_of(c, self.mask)
-                self.cell[i] = c
-                self.bucket[i] = b
-                slot = ti.atomic_add(self.count[b], 1)
-                if slot < self.capacity:
-                    self.items[b, slot] = i
-                else:
-                    ti.atomic_add(self.overflow[None], 1)
+                self.insert(i, position[i])
+
+    @ti.func
+    def insert(self, i, x):
+        """Bin element i at point x (atomic: parallel loops may insert at once)."""
+        c = cell_of(x, self.cell_size)
+        b = bucket_of(c, self.mask)
+        self.cell[i] = c
+        self.bucket[i] = b
+        slot = ti.atomic_add(self.count[b], 1)
+        if slot < self.capacity:
+            self.items[b, slot] = i
+        else:
+            ti.atomic_add(self.overflow[None], 1)
+
+    @ti.func
+    def remove(self, i):
+        """Take element i, binned now, out of its bucket (the bucket's last item takes its slot;
+        serial loops only)."""
+        b = self.bucket[i]
+        last = self.bucket_size(b) - 1
+        for k in range(last + 1):
+            if self.items[b, k] == i:
+                self.items[b, k] = self.items[b, last]
+                break
+        self.count[b] -= 1
 
     @ti.func
     def bucket_size(self, b):

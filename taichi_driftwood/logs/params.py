@@ -44,6 +44,9 @@ class DemParams:
     skin: float | None = None          # Verlet skin [m]: neighbours are listed within r_i + r_j + skin and
                                        # relisted once an element has moved skin/2; None: SKIN_FRACTION x
                                        # the smallest element diameter; 0: relisted every step
+    partial_relist_max: float = 0.5    # serial loop: while the logs that moved skin/2 hold at most this
+                                       # fraction of the elements, only their lists are rebuilt; else
+                                       # every list (0: always every list; docs/performance.md)
     neighbour_capacity: int | None = None  # listed neighbours per element; None: from the shapes and skin
     bucket_capacity: int | None = None  # elements one hash bucket can hold; None: from the shapes
     loop: str = "auto"                 # "serial": one kernel runs all substeps; "parallel": one launch
@@ -63,6 +66,8 @@ class DemParams:
             raise ValueError(f"DemParams.contact_capacity = {self.contact_capacity} must be >= 1")
         if self.skin is not None and not self.skin >= 0:
             raise ValueError(f"DemParams.skin = {self.skin} must be >= 0")
+        if not 0.0 <= self.partial_relist_max <= 1.0:
+            raise ValueError(f"DemParams.partial_relist_max = {self.partial_relist_max} must be in [0, 1]")
         if self.neighbour_capacity is not None and self.neighbour_capacity < 1:
             raise ValueError(f"DemParams.neighbour_capacity = {self.neighbour_capacity} must be >= 1")
         if self.bucket_capacity is not None and self.bucket_capacity < 1:

@@ -5,9 +5,10 @@ evolves is the log state (centroid, angle, velocity, angular velocity), the elem
 from it, and the contact springs. One DEM step is, in the order of the equations:
 
     relist neighbours              Verlet lists from the hashed cells (neighbours.py), and of the
-                                   obstacles from their static bins, only once an element has moved
-                                   half the skin since the last listing, or after set_log_state or
-                                   a retirement
+                                   obstacles from their static bins, only for the logs that moved
+                                   half the skin since they were listed or were retired (serial
+                                   loop; every list once they hold more than partial_relist_max of
+                                   the elements, in the parallel loop, and after set_log_state)
     contact_forces                 Eq. 4 with other logs and obstacles, gathered per element (parallel
                                    loop) or each pair once with its reaction scattered (serial loop)
     drag, bed friction             Eq. 1 and grounding, added to the element force
@@ -37,6 +38,8 @@ HISTORY_SLOTS = 2          # contact histories are double-buffered: read one par
 DEEP_WATER = math.inf      # flow depth [m] before the coupling sets one: every element floats
 BUCKET_BASE = 8            # auto bucket capacity: BUCKET_BASE (1 + (cell / smallest diameter)^2)
 NEIGHBOUR_BASE = 8         # auto neighbour capacity: NEIGHBOUR_BASE (listing distance / smallest diameter)^2
+RELIST_STALE = 1           # relist_now: the lists of the stale logs are rebuilt in this step
+RELIST_ALL = 2             # relist_now: every list is rebuilt (after set_log_state)
 
 
 class CapacityError(RuntimeError):
@@ -75,6 +78,7 @@ class LogSystem:
         self.cell_size = self.contact_diameter + self.skin  # the largest listing distance [m]
         capacity = params.bucket_capacity or BUCKET_BASE * (1 + math.ceil(self.cell_size / smallest) ** 2)
         self.neighbour_capacity = params.neighbour_capacity or NEIGHBOUR_BASE * math.ceil((self.cell_size / smallest) ** 2)
+        self.partial_relist_limit = int(params.partial_relist_max * self.n_elements)   # stale elements
         self.serial = params.loop == "serial" or (
             params.loop == "auto" and (runtime.active() or {}).get("arch", "cpu") == "cpu"
             and self.n_elements <= params.serial_max_elements)
@@ -104,6 +108,7 @@ class LogSystem:
         self.log_mass = ti.field(float, n)               # sum of element masses [kg]
         self.log_inertia = ti.field(float, n)            # about the centroid, with the I_p [kg m2]
         self.retired = ti.field(ti.i8, n)                # 1: the log left the modelled reach (retire_logs)
+        self.stale = ti.field(ti.i8, n)                  # 1: moved skin/2 since listed, or retired: relist it
 
     def _allocate_elements(self):
         n, cap, listed = self.n_elements, self.params.contact_capacity, self.neighbour_capacity
@@ -133,7 +138,8 @@ class LogSystem:
         self.neighbour = ti.field(ti.i32, (n, listed))
         self.n_neighbours = ti.field(ti.i32, n)
         self.neighbour_spring = ti.Vector.field(2, float, (n, listed))
-        self.listed_at = ti.Vector.field(2, float, n)      # element centre when listed [m]
+        self.listed_at = ti.Vector.field(2, float, n)      # element centre when listed, where the hash bins it [m]
+        self.list_open = ti.field(ti.i8, n)                # 1: the list is being rebuilt (springs set aside)
         # Verlet lists of obstacles: those an element may touch before it has moved skin/2 (ascending id)
         self.obstacle_listed = ti.field(ti.i32, (n, held))
         self.n_obstacles_listed = ti.field(ti.i32, n)
@@ -146,8 +152,9 @@ class LogSystem:
         self.obstacle_spring = ti.Vector.field(2, float, (HISTORY_SLOTS, n, held))  # (e_n, e_s) [N]
         self.n_obstacle_contacts = ti.field(ti.i32, (HISTORY_SLOTS, n))
         self.parity = ti.field(ti.i32, ())                 # which obstacle history slot is current
-        self.relist_now = ti.field(ti.i32, ())             # 1: the lists are rebuilt in this step
-        self.relist_next = ti.field(ti.i32, ())            # 1: an element moved skin/2 since listed
+        self.relist_now = ti.field(ti.i32, ())             # RELIST_STALE, RELIST_ALL: lists rebuilt in this step
+        self.relist_next = ti.field(ti.i32, ())            # RELIST_STALE: a log moved skin/2 since listed
+        self.stale_elements = ti.field(ti.i32, ())         # elements of the stale logs
         self.contact_overflow = ti.field(ti.i32, ())       # contacts beyond contact_capacity
         self.neighbour_overflow = ti.field(ti.i32, ())     # neighbours dropped for lack of capacity
 
@@ -197,11 +204,12 @@ class LogSystem:
         self.n_kept[i] = kept
 
     @ti.func
-    def is_listed_pair(self, log_i, j, x, reach_i, c):
+    def is_listed_pair(self, log_i, j, x, reach_i, c, where: ti.template()):
         """Whether element j, found in the bucket of cell c, is of another log than log_i, within
-        r_i + r_j + skin of x = x_i and in cell c itself (two cells may share a bucket; compared only
-        for the few candidates within reach). Retired elements are not binned: never found."""
-        gap = self.position[j] - x
+        r_i + r_j + skin of x = x_i (j at ``where[j]``, where the hash holds it) and in cell c itself
+        (two cells may share a bucket; compared only for the few candidates within reach). Retired
+        elements are not binned: never found."""
+        gap = where[j] - x
         reach = reach_i + self.radius[j]
         listed = False
         if self.log_of[j] != log_i and gap.dot(gap) < reach * reach:
@@ -228,7 +236,7 @@ class LogSystem:
                 b = bucket_of(c, self.hash.mask)
                 for k in range(self.hash.bucket_size(b)):
                     j = self.hash.items[b, k]
-                    if self.is_listed_pair(log_i, j, x, reach_i, c):
+                    if self.is_listed_pair(log_i, j, x, reach_i, c, self.position):
                         self.append_neighbour(i, j)
 
     @ti.func
@@ -245,16 +253,24 @@ class LogSystem:
                 for k in range(self.hash.bucket_size(b)):
                     j = self.hash.items[b, k]
                     if ti.static(neighbour == 0):   # the own cell: each pair from its lower element
-                        if j > i and self.is_listed_pair(log_i, j, x, reach_i, c):
+                        if j > i and self.is_listed_pair(log_i, j, x, reach_i, c, self.position):
                             self.append_neighbour(i, j)
-                    elif self.is_listed_pair(log_i, j, x, reach_i, c):
+                    elif self.is_listed_pair(log_i, j, x, reach_i, c, self.position):
                         self.append_neighbour(ti.min(i, j), ti.max(i, j))
 
     @ti.func
     def finish_list(self, i):
-        """Sort element i's new list ascending (deterministic sums), carry the kept springs over
-        (a merge of two ascending lists; new pairs start unloaded), note where i was listed and list
-        the obstacles it may touch before it has moved skin/2."""
+        """Element i's new list sorted with its springs carried over; note where i was listed and
+        list the obstacles it may touch before it has moved skin/2."""
+        self.sort_and_carry_springs(i)
+        self.listed_at[i] = self.position[i]
+        if ti.static(self.obstacles.count > 0):
+            self.list_obstacles(i)
+
+    @ti.func
+    def sort_and_carry_springs(self, i):
+        """Sort element i's new list ascending (deterministic sums) and carry the kept springs over
+        (a merge of two ascending lists; new pairs start unloaded)."""
         n = self.n_neighbours[i]
         for a in range(1, n):
             key = self.neighbour[i, a]
@@ -276,9 +292,6 @@ class LogSystem:
                 if self.kept_partner[i, t] == j:
                     carried = self.kept_spring[i, t]
             self.neighbour_spring[i, s] = carried
-        self.listed_at[i] = self.position[i]
-        if ti.static(self.obstacles.count > 0):
-            self.list_obstacles(i)
 
     @ti.func
     def list_obstacles(self, i):
@@ -311,6 +324,102 @@ class LogSystem:
                 self.scatter_half_neighbours(i)
         for i in range(self.n_elements):
             self.finish_list(i)
+
+    @ti.func
+    def relist_stale(self):
+        """Verlet half lists rebuilt for the stale logs only (serial loop): the pairs with an element
+        of a stale log are dropped from every list and listed anew, the other pairs stay as listed.
+
+        Every element is binned where it was listed (listed_at) and each log relists on its own
+        displacement, so a pair is listed when its elements' listed positions lie within
+        r_i + r_j + skin: both then moved less than skin/2 since, and a pair not listed is more than
+        r_i + r_j apart (docs/logs.md, Neighbour search). When every log is stale this is the full
+        relist; the lists, and hence the contacts and the sums, are the same either way."""
+        for i in range(self.n_elements):         # the lists that lose pairs: springs set aside
+            self.open_list(i)
+        for l in range(self.n_logs):              # the stale logs rebinned where they are now
+            if self.stale[l] != 0:
+                for i in range(self.first[l], self.first[l] + self.count[l]):
+                    self.hash.remove(i)
+                    if self.element_retired[i] == 0:
+                        self.hash.insert(i, self.position[i])
+                        self.listed_at[i] = self.position[i]
+        for l in range(self.n_logs):
+            if self.stale[l] != 0 and self.retired[l] == 0:
+                for i in range(self.first[l], self.first[l] + self.count[l]):
+                    self.list_stale_element(i)
+        for i in range(self.n_elements):
+            if self.list_open[i] != 0:
+                self.sort_and_carry_springs(i)
+                if ti.static(self.obstacles.count > 0):
+                    if self.stale[self.log_of[i]] != 0 and self.element_retired[i] == 0:
+                        self.list_obstacles(i)
+
+    @ti.func
+    def is_stale(self, j):
+        return self.stale[self.log_of[j]] != 0
+
+    @ti.func
+    def open_list(self, i):
+        """Before a partial relist: a stale element's list is emptied, another's loses its stale
+        partners; either way the springs of its contacts are set aside first (keep_springs)."""
+        n = self.n_neighbours[i]
+        self.list_open[i] = ti.i8(0)
+        if self.is_stale(i):
+            self.list_open[i] = ti.i8(1)
+        else:
+            for s in range(n):
+                if self.is_stale(self.neighbour[i, s]):
+                    self.list_open[i] = ti.i8(1)
+        if self.list_open[i] != 0:
+            self.keep_springs(i)
+            kept = 0
+            if not self.is_stale(i):
+                for s in range(n):
+                    j = self.neighbour[i, s]
+                    if not self.is_stale(j):
+                        self.neighbour[i, kept] = j
+                        kept += 1
+            self.n_neighbours[i] = kept
+
+    @ti.func
+    def list_stale_element(self, i):
+        """The pairs of element i of a stale log, from the 3 x 3 cells: with another stale log's
+        elements j > i into i's list, with the others' into the lower element's list (opened first
+        if it was not: its springs set aside)."""
+        if ti.static(self.features.log_contacts):
+            x, reach_i, home, log_i = self.position[i], self.radius[i] + self.skin, self.hash.cell[i], self.log_of[i]
+            for neighbour in ti.static(range(NEIGHBOUR_CELLS)):
+                c = home + ti.Vector([neighbour % 3 - 1, neighbour // 3 - 1])
+                b = bucket_of(c, self.hash.mask)
+                for k in range(self.hash.bucket_size(b)):
+                    j = self.hash.items[b, k]
+                    if self.is_listed_pair(log_i, j, x, reach_i, c, self.listed_at):
+                        if j > i:
+                            self.append_neighbour(i, j)
+                        elif not self.is_stale(j):   # a stale j lists the pair itself
+                            if self.list_open[j] == 0:
+                                self.keep_springs(j)
+                                self.list_open[j] = ti.i8(1)
+                            self.append_neighbour(j, i)
+
+    @ti.func
+    def relist(self):
+        """The serial loop's relist, when due: the stale logs' lists alone while they hold at most
+        partial_relist_max of the elements, else (and after set_log_state) every list."""
+        if self.relist_now[None] == RELIST_ALL or self.stale_elements[None] > ti.static(self.partial_relist_limit):
+            self.hash.rebin(self.position, self.relist_now, self.element_retired)
+            self.relist_half()
+        else:
+            self.relist_stale()
+
+    @ti.func
+    def clear_stale(self):
+        """After a relist: no log is stale."""
+        for l in range(self.n_logs):
+            if self.relist_now[None] != 0:
+                self.stale[l] = ti.i8(0)
+        self.stale_elements[None] = 0
 
     @ti.func
     def find_obstacle_contacts(self, i, old, new):
@@ -442,7 +551,8 @@ class LogSystem:
 
     @ti.func
     def element_forces(self, pair_once: ti.template()):
-        """Per element: neighbours relisted when due, obstacle contacts found with their springs,
+        """Per element: neighbours relisted when due (parallel loop; the serial loop relists in
+        :meth:`step`), obstacle contacts found with their springs,
         Eq. 4 contact forces and Eq. 3 torques, Eq. 1 drag and bed friction. Gathered (each pair
         evaluated by both elements, no float atomics: any loop order gives the same sums) or, with
         ``pair_once`` in a serial loop, each pair once with its reaction scattered (half the
@@ -450,8 +560,6 @@ class LogSystem:
         old = self.parity[None]
         new = 1 - old
         if ti.static(pair_once):
-            if self.relist_now[None] != 0:
-                self.relist_half()
             for i in range(self.n_elements):
                 self.force[i] = ti.Vector([0.0, 0.0])
                 self.torque[i] = 0.0
@@ -524,17 +632,22 @@ class LogSystem:
                 self.angle[l] = wrap_angle(self.angle[l] - R * dt)
                 self.place_elements(l, R)
                 if self.moved_since_listed(l) > (0.5 * self.skin) ** 2:   # Verlet: a pair may now touch
-                    self.relist_next[None] = 1                             # that was not listed
+                    self.relist_next[None] = RELIST_STALE                  # that was not listed
+                    self.stale[l] = ti.i8(1)
+                    self.stale_elements[None] += self.count[l]
 
     @ti.func
     def step(self, pair_once: ti.template()):
         """One DEM step (``pair_once``: only inside a serialized loop, see :meth:`element_forces`)."""
         if ti.static(pair_once):   # serial: no loops over the elements at all unless relisting
             if self.relist_now[None] != 0:
-                self.hash.rebin(self.position, self.relist_now, self.element_retired)
+                self.relist()
+                self.clear_stale()
+            self.element_forces(pair_once)
         else:
             self.hash.rebin(self.position, self.relist_now, self.element_retired)
-        self.element_forces(pair_once)
+            self.element_forces(pair_once)
+            self.clear_stale()
         self.rigid_correction()
         self.parity[None] = 1 - self.parity[None]
         self.relist_now[None] = self.relist_next[None]
@@ -585,6 +698,8 @@ class LogSystem:
                         outside = False
                 if outside:
                     self.retired[l] = ti.i8(1)
+                    self.stale[l] = ti.i8(1)   # the partners' lists drop its elements at the next step
+                    self.stale_elements[None] += self.count[l]
                     self.log_velocity[l] = ti.Vector([0.0, 0.0])
                     self.omega[l] = 0.0
                     for k in range(self.first[l], self.first[l] + self.count[l]):
@@ -597,7 +712,7 @@ class LogSystem:
                             self.n_obstacle_contacts[slot, k] = 0
                     retired += 1
         if retired > 0:
-            self.relist_now[None] = 1   # the partners' lists drop the retired logs' elements
+            self.relist_now[None] = ti.max(self.relist_now[None], RELIST_STALE)
         return retired
 
     def retire_logs(self, where, code: int) -> int:
@@ -617,8 +732,8 @@ class LogSystem:
     def _write_log_state(self, state: ti.types.ndarray()):
         """Set every log from rows (x, y, angle, u, v, omega), rebuild its elements (Eq. 8 with
         R = -omega), every log back in play (none retired), and forget the contact springs; the
-        next step relists."""
-        self.relist_now[None] = 1
+        next step relists every element."""
+        self.relist_now[None] = RELIST_ALL
         for l in range(self.n_logs):
             self.retired[l] = ti.i8(0)
             self.centroid[l] = ti.Vector([state[l, 0], state[l, 1]])

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import taichi as ti
 
 from taichi_driftwood.logs import DemParams, LogShape, LogSystem, Obstacles
 from taichi_driftwood.logs.neighbours import buckets_host, cells_host
@@ -112,6 +113,74 @@ def test_verlet_skin_changes_nothing_but_the_cost():
     assert listed.skin > 0 and listed.contact_count() > 10
     np.testing.assert_array_equal(every_step.element_positions(), listed.element_positions())
     np.testing.assert_array_equal(every_step.element_velocities(), listed.element_velocities())
+
+
+def carried_heap(partial_relist_max: float, skin: float | None = None) -> LogSystem:
+    """40 logs carried at four speeds (0.3 to 3 m/s) into a heap against a pier: some logs relist
+    every few steps, others seldom."""
+    params = DemParams(loop="serial", skin=skin, partial_relist_max=partial_relist_max)
+    system = random_heap(40, seed=7, params=params, obstacles=straight_channel(8.0, n=9, circles=[[4.0, 4.0, 0.5]]))
+    state = system.log_state()
+    system.set_log_state(state["centroid"] + [0.0, 4.0], state["angle"], state["velocity"], state["omega"])
+    speed = 0.3 + 0.9 * (system.log_of.to_numpy() % 4)
+    system.set_flow(np.column_stack([speed, np.zeros_like(speed)]))
+    return system
+
+
+def retire_a_touching_log(system: LogSystem) -> None:
+    """Retire the highest log in contact (its pairs sit in its partners' half lists)."""
+    log = system.log_of.to_numpy()
+    where = ti.field(ti.i32, system.n_elements)
+    where.from_numpy((log == log[system.n_element_contacts.to_numpy() > 0][-1]).astype(np.int32))
+    assert system.retire_logs(where, 1) == 1
+
+
+def listed_pairs(system: LogSystem) -> set:
+    neighbour, count = system.neighbour.to_numpy(), system.n_neighbours.to_numpy()
+    return {(i, int(j)) for i in range(system.n_elements) for j in neighbour[i, :count[i]]}
+
+
+def pairs_within_listing_distance(system: LogSystem) -> tuple[set, set]:
+    """(pairs i < j of different live logs whose listed positions lie within r_i + r_j + skin,
+    those of them within 1e-12 m of that distance: either way is right in floating point)."""
+    at, r = system.listed_at.to_numpy(), system.radius.to_numpy()
+    log, live = system.log_of.to_numpy(), system.element_retired.to_numpy() == 0
+    distance = np.linalg.norm(at[:, None] - at[None], axis=2) - (r[:, None] + r[None] + system.skin)
+    candidate = (log[:, None] != log[None]) & live[:, None] & live[None]
+    within = np.argwhere(np.triu(candidate & (distance < 0.0), 1))
+    edge = np.argwhere(np.triu(candidate & (np.abs(distance) < 1e-12), 1))
+    return {tuple(p) for p in within.tolist()}, {tuple(p) for p in edge.tolist()}
+
+
+def test_partial_relists_list_exactly_the_pairs_within_the_listing_distance():
+    """Relisting only the logs that moved skin/2 keeps the invariant that makes the lists complete:
+    a pair is listed (once, in its lower element's list) exactly when the positions its elements
+    were listed at lie within r_i + r_j + skin; a retired log's elements are in no list."""
+    system = carried_heap(1.0)
+    for call in range(80):
+        if call == 40:
+            retire_a_touching_log(system)
+        system.advance(5)
+        expected, edge = pairs_within_listing_distance(system)
+        assert listed_pairs(system) ^ expected <= edge
+
+
+def test_relisting_the_moved_logs_alone_changes_nothing_but_the_cost():
+    """Relisting only the logs that moved skin/2 (and the retired ones), in the heap above with a
+    log retired on the way, gives bitwise the state of rebuilding every list at every relist and of
+    a search at every step (skin 0)."""
+    def run(partial_relist_max, skin=None):
+        system = carried_heap(partial_relist_max, skin)
+        system.advance(300)
+        retire_a_touching_log(system)
+        system.advance(300)
+        return system
+    partial, full, every_step = run(1.0), run(0.0), run(1.0, skin=0.0)
+    assert partial.contact_count() > 10
+    for other in (full, every_step):
+        np.testing.assert_array_equal(partial.element_positions(), other.element_positions())
+        np.testing.assert_array_equal(partial.element_velocities(), other.element_velocities())
+        assert partial.contact_count() == other.contact_count()
 
 
 def test_advance_in_pieces_equals_advance_at_once():
