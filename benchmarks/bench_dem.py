@@ -60,7 +60,9 @@ def measure(system, steps: int, repeats: int) -> float:
 
 
 def profile(system, steps: int, repeats: int) -> dict[str, float]:
-    """ns per element-step of each stage of LogSystem.step, each run ``steps`` times in one kernel."""
+    """ns per element-step of each stage of LogSystem.step, each run ``steps`` times in one kernel
+    (a relist: per element relisted; relist_stale: the partial relist of every 10th log, per element
+    of those logs)."""
     import taichi as ti
 
     n = system.n_elements
@@ -72,6 +74,19 @@ def profile(system, steps: int, repeats: int) -> dict[str, float]:
             system.relist_now[None] = 1
             system.hash.rebin(system.position, system.relist_now, system.element_retired)
             system.relist_half()
+
+    stale_every = 10   # the partial relist: every 10th log stale
+
+    @ti.kernel
+    def relist_stale(k: ti.i32):
+        ti.loop_config(serialize=True)
+        for _ in range(k):
+            for l in range(system.n_logs):
+                if l % stale_every == 0:
+                    system.stale[l] = ti.i8(1)
+            system.relist_stale()
+            for l in range(system.n_logs):
+                system.stale[l] = ti.i8(0)
 
     @ti.kernel
     def obstacle_search(k: ti.i32):
@@ -100,7 +115,8 @@ def profile(system, steps: int, repeats: int) -> dict[str, float]:
         for _ in range(k):
             system.rigid_correction()
 
-    stages = {"relist": relist, "obstacles": obstacle_search, "forces": forces, "rigid": rigid}
+    stages = {"relist": relist, "relist_stale": relist_stale, "obstacles": obstacle_search, "forces": forces,
+              "rigid": rigid}
     out = {}
     for name, kernel in stages.items():
         kernel(1)
@@ -112,6 +128,8 @@ def profile(system, steps: int, repeats: int) -> dict[str, float]:
             ti.sync()
             times.append(time.perf_counter() - start)
         out[name] = statistics.median(times) / (steps * n) * 1e9
+    stale = sum(int(c) for l, c in enumerate(system.count.to_numpy()) if l % stale_every == 0)
+    out["relist_stale"] *= n / stale   # per stale element
     return out
 
 
