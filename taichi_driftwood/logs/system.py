@@ -653,18 +653,24 @@ class LogSystem:
         self.relist_now[None] = self.relist_next[None]
         self.relist_next[None] = 0
 
+    @ti.func
+    def all_fluid_factors(self):
+        """The drag and bed factors of every element, from the flow at it, before an advance's steps."""
+        for i in range(self.n_elements):
+            self.fluid_factors(i)
+
     @ti.kernel
     def _advance_serial(self, n_substeps: ti.i32):
-        """n DEM steps in one launch, the steps serialized (small systems on the cpu)."""
+        """The fluid factors, then n DEM steps in the same launch, the steps serialized (small
+        systems on the cpu)."""
+        self.all_fluid_factors()
         ti.loop_config(serialize=True)
         for _ in range(n_substeps):
             self.step(True)
 
     @ti.kernel
     def _fluid_factors(self):
-        """The drag and bed factors of every element, from the flow at it, before an advance's steps."""
-        for i in range(self.n_elements):
-            self.fluid_factors(i)
+        self.all_fluid_factors()
 
     @ti.kernel
     def _advance_parallel(self):
@@ -675,10 +681,10 @@ class LogSystem:
         """Run ``n_substeps`` DEM steps of ``params.dt``; raises if a capacity overflowed. The
         neighbour lists are rebuilt after :meth:`set_log_state` and whenever an element moved skin/2
         (not at every call: between calls only the flow at the elements changes)."""
-        self._fluid_factors()
         if self.serial:
             self._advance_serial(n_substeps)
         else:
+            self._fluid_factors()
             for _ in range(n_substeps):
                 self._advance_parallel()
         self.steps += n_substeps
@@ -780,9 +786,14 @@ class LogSystem:
         self._read_diagnostics(out)
         return out
 
+    @ti.kernel
+    def _read_overflows(self) -> ti.types.vector(3, ti.i32):
+        """(contacts beyond capacity, elements not binned, neighbours not listed): no loop, so that
+        the check after every advance costs no pass over the elements."""
+        return ti.Vector([self.contact_overflow[None], self.hash.overflow[None], self.neighbour_overflow[None]])
+
     def _check_capacity(self):
-        diagnostics = self._diagnostics().astype(int)
-        dropped_contacts, dropped_bins, dropped_neighbours = diagnostics[0], diagnostics[1], diagnostics[5]
+        dropped_contacts, dropped_bins, dropped_neighbours = (int(v) for v in self._read_overflows())
         if dropped_contacts:
             raise CapacityError(f"contact capacity exceeded: {dropped_contacts} contacts beyond it; raise "
                                f"DemParams.contact_capacity (now {self.params.contact_capacity})")
