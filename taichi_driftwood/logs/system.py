@@ -352,11 +352,12 @@ class LogSystem:
             if self.list_open[i] != 0:
                 self.sort_and_carry_springs(i)
                 if ti.static(self.obstacles.count > 0):
-                    if self.stale[self.log_of[i]] != 0 and self.element_retired[i] == 0:
+                    if self.is_stale(i) and self.element_retired[i] == 0:
                         self.list_obstacles(i)
 
     @ti.func
     def is_stale(self, j):
+        """Whether element j's log is relisted in this step."""
         return self.stale[self.log_of[j]] != 0
 
     @ti.func
