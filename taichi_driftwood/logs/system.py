@@ -229,6 +229,14 @@ class LogSystem:
     def gather_neighbours(self, i):
         """Full list of element i (gathered form): every listed partner, from the 3 x 3 cells."""
         self.n_neighbours[i] = 0
+        self.search_cells(i, False)
+
+    @ti.func
+    def search_cells(self, i, stale: ti.template()):
+        """The elements of other logs within r_i + r_j + skin of element i, from the 3 x 3 cells:
+        all into i's list (a full relist, every element where it is now), or, for an element of a
+        stale log (``stale``, partial relist), each found where it was listed and filed by
+        :meth:`file_stale_pair`."""
         if ti.static(self.features.log_contacts):
             x, reach_i, home, log_i = self.position[i], self.radius[i] + self.skin, self.hash.cell[i], self.log_of[i]
             for neighbour in ti.static(range(NEIGHBOUR_CELLS)):
@@ -236,7 +244,10 @@ class LogSystem:
                 b = bucket_of(c, self.hash.mask)
                 for k in range(self.hash.bucket_size(b)):
                     j = self.hash.items[b, k]
-                    if self.is_listed_pair(log_i, j, x, reach_i, c, self.position):
+                    if ti.static(stale):
+                        if self.is_listed_pair(log_i, j, x, reach_i, c, self.listed_at):
+                            self.file_stale_pair(i, j)
+                    elif self.is_listed_pair(log_i, j, x, reach_i, c, self.position):
                         self.append_neighbour(i, j)
 
     @ti.func
@@ -347,7 +358,7 @@ class LogSystem:
         for l in range(self.n_logs):
             if self.stale[l] != 0 and self.retired[l] == 0:
                 for i in range(self.first[l], self.first[l] + self.count[l]):
-                    self.list_stale_element(i)
+                    self.search_cells(i, True)
         for i in range(self.n_elements):
             if self.list_open[i] != 0:
                 self.sort_and_carry_springs(i)
@@ -384,25 +395,17 @@ class LogSystem:
             self.n_neighbours[i] = kept
 
     @ti.func
-    def list_stale_element(self, i):
-        """The pairs of element i of a stale log, from the 3 x 3 cells: with another stale log's
-        elements j > i into i's list, with the others' into the lower element's list (opened first
-        if it was not: its springs set aside)."""
-        if ti.static(self.features.log_contacts):
-            x, reach_i, home, log_i = self.position[i], self.radius[i] + self.skin, self.hash.cell[i], self.log_of[i]
-            for neighbour in ti.static(range(NEIGHBOUR_CELLS)):
-                c = home + ti.Vector([neighbour % 3 - 1, neighbour // 3 - 1])
-                b = bucket_of(c, self.hash.mask)
-                for k in range(self.hash.bucket_size(b)):
-                    j = self.hash.items[b, k]
-                    if self.is_listed_pair(log_i, j, x, reach_i, c, self.listed_at):
-                        if j > i:
-                            self.append_neighbour(i, j)
-                        elif not self.is_stale(j):   # a stale j lists the pair itself
-                            if self.list_open[j] == 0:
-                                self.keep_springs(j)
-                                self.list_open[j] = ti.i8(1)
-                            self.append_neighbour(j, i)
+    def file_stale_pair(self, i, j):
+        """A pair found by element i of a stale log: with another stale log's element j > i into
+        i's list, with another log's into the lower element's list (opened first if it was not:
+        its springs set aside)."""
+        if j > i:
+            self.append_neighbour(i, j)
+        elif not self.is_stale(j):   # a stale j lists the pair itself
+            if self.list_open[j] == 0:
+                self.keep_springs(j)
+                self.list_open[j] = ti.i8(1)
+            self.append_neighbour(j, i)
 
     @ti.func
     def relist(self):
