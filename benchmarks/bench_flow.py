@@ -6,10 +6,15 @@ Not a test. Each precision runs in its own subprocess (Taichi's precision is per
     python benchmarks/bench_flow.py [--sizes 10000 100000 1000000] [--repeats 5] [--threads 2]
     python benchmarks/bench_flow.py --sizes 10000 --repeats 1 --copy-elements 4000000     # smoke
     python benchmarks/bench_flow.py --arch cuda                                            # a GPU
+    python benchmarks/bench_flow.py --sizes 600 2500 10000 --serial-max -1 --precisions f64   # loops parallel
 
 A cell-update is one cell advanced by one full step (order 2: both Heun stages). The grid is a straight
 channel 4:1 (ni = 2 nj) with inflow, normal-depth outflow and walls, flow at normal depth; timings are
 medians over repeats of a block of steps, after a warm-up step that compiles.
+
+On the cpu, grids of at most ``runtime.SERIAL_MAX_ITEMS`` cells (and every grid with one thread)
+run their loops serialized (``runtime.serial_loops``); ``--serial-max`` sets that limit for the run,
+to measure the crossover (the table's ``loops`` column).
 
 Memory bandwidth: ``b[i] = a[i]`` on two f64 fields of ``--copy-elements`` entries (well beyond the
 caches), in each subprocess before the solver runs; bytes counted as STREAM does (8 read + 8 written
@@ -88,9 +93,12 @@ def copy_bandwidth(n: int, repeats: int) -> float:
     return 16.0 * n / float(np.median(times))
 
 
-def run_one(precision: str, sizes, repeats: int, threads: int, arch: str, copy_elements: int) -> list[dict]:
+def run_one(precision: str, sizes, repeats: int, threads: int, arch: str, copy_elements: int,
+            serial_max: int | None = None) -> list[dict]:
     from taichi_driftwood import runtime
     runtime.init(arch=arch, precision=precision, threads=threads)
+    if serial_max is not None:
+        runtime.SERIAL_MAX_ITEMS = serial_max
     import taichi as ti
     from taichi_driftwood.flow import BoundarySpec, FlowParams, FlowSolver, initial
     from taichi_driftwood.grid import sloping_bed, straight
@@ -122,7 +130,8 @@ def run_one(precision: str, sizes, repeats: int, threads: int, arch: str, copy_e
             per_step = float(np.median(times))
             rate = ni * nj / per_step
             moved = bytes_per_cell_update(order, precision)
-            rows.append({"precision": precision, "order": order, "cells": ni * nj, "step_s": per_step,
+            rows.append({"precision": precision, "order": order, "cells": ni * nj, "serial": solver.serial,
+                         "step_s": per_step,
                          "cell_updates_per_s": rate, "bytes_per_cell_update": moved,
                          "solver_bytes_per_s": moved * rate, "copy_bytes_per_s": bandwidth,
                          "fraction_of_copy": moved * rate / bandwidth})
@@ -139,24 +148,28 @@ def main(argv=None):
     parser.add_argument("--copy-elements", type=int, default=1 << 25,
                         help="entries of each f64 field of the copy kernel (default 2^25: 268 MB each)")
     parser.add_argument("--precision", choices=["f32", "f64"], help="run one precision in this process (internal)")
+    parser.add_argument("--serial-max", type=int, help="runtime.SERIAL_MAX_ITEMS: grids of at most this many cells "
+                        "run their loops serialized (-1: never, unless one thread; default: the package's)")
     args = parser.parse_args(argv)
     if args.precision:
         print(json.dumps(run_one(args.precision, args.sizes, args.repeats, args.threads, args.arch,
-                                 args.copy_elements)))
+                                 args.copy_elements, args.serial_max)))
         return
     print(machine_line(args.arch, "/".join(args.precisions), args.threads), flush=True)
     rows = []
     for precision in args.precisions:
         out = subprocess.run([sys.executable, __file__, "--precision", precision, "--repeats", str(args.repeats),
                               "--threads", str(args.threads), "--arch", args.arch,
-                              "--copy-elements", str(args.copy_elements), "--sizes", *map(str, args.sizes)],
+                              "--copy-elements", str(args.copy_elements), "--sizes", *map(str, args.sizes),
+                              *(["--serial-max", str(args.serial_max)] if args.serial_max is not None else [])],
                              check=True, capture_output=True, text=True).stdout
         rows += json.loads(out.strip().splitlines()[-1])
-    print("| precision | order | cells | step [ms] | cell-updates/s | bytes / cell-update (est.) | solver GB/s | "
+    print("| precision | order | cells | loops | step [ms] | cell-updates/s | bytes / cell-update (est.) | solver GB/s | "
           "copy GB/s | fraction of copy |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for r in rows:
-        print(f"| {r['precision']} | {r['order']} | {r['cells']} | {1e3 * r['step_s']:.3f} | "
+        print(f"| {r['precision']} | {r['order']} | {r['cells']} | {'serial' if r['serial'] else 'parallel'} | "
+              f"{1e3 * r['step_s']:.3f} | "
               f"{r['cell_updates_per_s']:.3g} | {r['bytes_per_cell_update']} | {r['solver_bytes_per_s'] / 1e9:.3g} | "
               f"{r['copy_bytes_per_s'] / 1e9:.3g} | {r['fraction_of_copy']:.2f} |")
 

@@ -6,6 +6,7 @@ import taichi as ti
 
 ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}
 PRECISIONS = {"f32": ti.f32, "f64": ti.f64}
+SERIAL_MAX_ITEMS = 4096  # loops over at most this many items run serialized on the cpu: see serial_loops
 
 _active: dict | None = None
 
@@ -39,6 +40,18 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None, 
 def active() -> dict | None:
     """The settings Taichi was initialised with, or None before :func:`init`."""
     return _active
+
+
+def serial_loops(items: int) -> bool:
+    """Whether a kernel's loops over ``items`` (cells, elements) run serialized on the calling thread:
+    on the cpu, with one thread, or with loops so short that the thread pool does not earn its
+    hand-off back. A parallel loop wakes a pool thread and waits for it, 50-100 us on this project's
+    2-core VM, against about 15 us for the whole launch of a serialized one (docs/performance.md,
+    "Small loops on the calling thread"). Never on a gpu."""
+    settings = _active or {}
+    if settings.get("arch", "cpu") != "cpu":
+        return False
+    return settings.get("threads") == 1 or items <= SERIAL_MAX_ITEMS
 
 
 def real_dtype():

@@ -37,6 +37,7 @@ log = logging.getLogger("taichi_driftwood")
 SCHEDULE_TOLERANCE = 1e-9
 # Depth [m] below which a depth counts as negative (the scheme keeps h >= 0 to round-off).
 NEGATIVE_DEPTH_TOLERANCE = 1e-10
+NO_CELL = 2**30  # FlowGuard: no cell found (above any flat cell index)
 
 
 class SimulationAborted(RuntimeError):
@@ -322,31 +323,31 @@ class FlowGuard:
 
     def __init__(self, flow):
         self.flow = flow
-        self.bad = ti.field(ti.i32, shape=2)  # [0]: worst problem code, [1]: first flat cell index with it
+        self.serial = getattr(flow, "serial", False)   # the scan on the calling thread (small grids)
+        self.first_bad = ti.field(ti.i32, shape=2)  # first flat cell index with a NaN/Inf, with a negative depth
 
     @ti.kernel
-    def _scan(self, h: ti.template(), hu: ti.template(), hv: ti.template(), tolerance: ti.f64):
-        self.bad[0] = 0
-        self.bad[1] = 2**30
-        for i, j in h:
-            code = 0
+    def _scan(self, h: ti.template(), hu: ti.template(), hv: ti.template(), tolerance: ti.f64) -> ti.types.vector(2, ti.i32):
+        """(worst problem code, first flat cell index with it): NEGATIVE before NONFINITE, 0 if none."""
+        self.first_bad[0] = NO_CELL
+        self.first_bad[1] = NO_CELL
+        ti.loop_config(serialize=self.serial)
+        for i, j in ti.ndrange(h.shape[0], h.shape[1]):
             if ti.math.isnan(h[i, j]) or ti.math.isinf(h[i, j]) or ti.math.isnan(hu[i, j]) or ti.math.isinf(hu[i, j]) \
                     or ti.math.isnan(hv[i, j]) or ti.math.isinf(hv[i, j]):
-                code = self.NONFINITE
+                ti.atomic_min(self.first_bad[0], i * h.shape[1] + j)
             elif h[i, j] < -tolerance:
-                code = self.NEGATIVE
-            if code:
-                ti.atomic_max(self.bad[0], code)
-        for i, j in h:
-            bad = ti.math.isnan(h[i, j]) or ti.math.isinf(h[i, j]) or ti.math.isnan(hu[i, j]) or ti.math.isinf(hu[i, j]) \
-                or ti.math.isnan(hv[i, j]) or ti.math.isinf(hv[i, j])
-            if (self.bad[0] == self.NONFINITE and bad) or (self.bad[0] == self.NEGATIVE and h[i, j] < -tolerance):
-                ti.atomic_min(self.bad[1], i * h.shape[1] + j)
+                ti.atomic_min(self.first_bad[1], i * h.shape[1] + j)
+        code, flat = 0, 0
+        if self.first_bad[1] < NO_CELL:
+            code, flat = self.NEGATIVE, self.first_bad[1]
+        elif self.first_bad[0] < NO_CELL:
+            code, flat = self.NONFINITE, self.first_bad[0]
+        return ti.Vector([code, flat])
 
     def __call__(self, sim) -> None:
         flow = self.flow
-        self._scan(flow.h, flow.hu, flow.hv, NEGATIVE_DEPTH_TOLERANCE)
-        code, flat = (int(v) for v in self.bad.to_numpy())
+        code, flat = (int(v) for v in self._scan(flow.h, flow.hu, flow.hv, NEGATIVE_DEPTH_TOLERANCE))
         if code == 0:
             return
         nj = flow.h.shape[1]

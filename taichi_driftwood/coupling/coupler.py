@@ -91,15 +91,15 @@ class FlowLogCoupler:
         """Depth-averaged velocity and depth at every element (input of the drag Eq. 1). A log wholly
         past the inlet or outlet section has left the modelled reach: it is retired from the DEM
         (it stops there, no contacts, no drag either way)."""
-        self.locator.locate(self.logs.position, self.logs.n_elements)
-        self.lost_elements = int(self.locator.lost[None])
-        self.past_end_elements = int(self.locator.past_end[None])
+        lost, past_end = self.locator.locate(self.logs.position, self.logs.n_elements)
+        self.lost_elements, self.past_end_elements = int(lost), int(past_end)
         if self.past_end_elements:
             self.logs.retire_logs(self.locator.status, BEYOND_END)
         self._interpolate_flow(self.flow.h, self.flow.hu, self.flow.hv, self.flow.params.h_dry)
 
     @ti.kernel
     def _interpolate_flow(self, h: ti.template(), hu: ti.template(), hv: ti.template(), h_dry: float):
+        ti.loop_config(serialize=self.locator.serial)
         for e in range(self.logs.n_elements):
             u = ti.Vector([0.0, 0.0])
             depth = 0.0
@@ -120,8 +120,9 @@ class FlowLogCoupler:
 
     @ti.kernel
     def _scatter_reaction(self, log_force: ti.template(), dt: float):
-        for c in ti.grouped(log_force):
-            log_force[c] = ti.Vector([0.0, 0.0])
+        ti.loop_config(serialize=self.flow.serial)
+        for i, j in ti.ndrange(*log_force.shape):
+            log_force[i, j] = ti.Vector([0.0, 0.0])
         ti.loop_config(serialize=True)  # fixed summation order: bitwise reproducible
         for e in range(self.logs.n_elements):
             impulse = self.logs.drag_impulse[e]  # [N s] given by the water to element e

@@ -14,6 +14,7 @@ momentum exact.
 import numpy as np
 import taichi as ti
 
+from .. import runtime
 from ..grid import Grid
 
 WALK_STEPS = 64  # cells an element may be walked per flow step: far more than it moves (< 1 cell)
@@ -40,6 +41,7 @@ class ElementLocator:
         self.y_node = ti.field(float, shape=(self.ni + 1, self.nj + 1))  # [m]
         self._cell_centres = np.stack([grid.x_cell.ravel(), grid.y_cell.ravel()], axis=-1)
         self.n = max(n_elements, 1)
+        self.serial = runtime.serial_loops(self.n)   # the element loops on the calling thread (small systems)
         self.cell = ti.Vector.field(2, ti.i32, shape=self.n)  # (i, j) holding the element, or the last cell
         # the walk reached before the boundary it lies beyond (the next walk starts there)
         self.status = ti.field(ti.i32, shape=self.n)  # INSIDE, BEYOND_BANK or BEYOND_END
@@ -126,10 +128,12 @@ class ElementLocator:
         return ti.min(i, self.ni - 1), ti.min(j, self.nj - 1)
 
     @ti.kernel
-    def locate(self, position: ti.template(), n_active: ti.i32):
-        """Cell, 4-cell stencil and bilinear weights of each element at ``position`` (a 2-vector field)."""
+    def locate(self, position: ti.template(), n_active: ti.i32) -> ti.types.vector(2, ti.i32):
+        """Cell, 4-cell stencil and bilinear weights of each element at ``position`` (a 2-vector field).
+        Returns (lost, past_end): the elements found beyond a bank and beyond an end section."""
         self.lost[None] = 0
         self.past_end[None] = 0
+        ti.loop_config(serialize=self.serial)
         for e in range(n_active):
             px, py = position[e][0], position[e][1]
             i, j, outcome = self._walk(e, px, py)
@@ -149,3 +153,4 @@ class ElementLocator:
             wj = fj - j0 if self.nj > 1 else 0.0
             self.stencil[e] = ti.Vector([i0, j0])
             self.weight[e] = ti.Vector([(1 - wi) * (1 - wj), wi * (1 - wj), (1 - wi) * wj, wi * wj])
+        return ti.Vector([self.lost[None], self.past_end[None]])

@@ -22,6 +22,7 @@ import math
 import numpy as np
 import taichi as ti
 
+from .. import runtime
 from ..grid import Grid
 from ..state import field_arrays, load_field_arrays
 from .boundaries import SIDES, BoundaryKind, BoundarySpec, complete, conveyance, critical_depth
@@ -97,6 +98,7 @@ class FlowSolver:
         self.has_trees = self.drag.has_trees
         self.has_turbulence = self.params.turbulence is Turbulence.ZERO_EQUATION
         self.second_order = self.params.order is Order.SECOND
+        self.serial = runtime.serial_loops(ni * nj)   # the kernels' loops on the calling thread (small grids)
 
         # All fields are allocated before any is filled: Taichi puts fields allocated between two
         # kernel launches (from_numpy is one) in one SNode tree, and a process may hold only ~500 trees.
@@ -202,8 +204,7 @@ class FlowSolver:
 
     def stable_dt(self) -> float:
         """CFL time step [s] for the current state: params.courant / max rate (at most params.dt_max)."""
-        self._measure_max_rate(self._discharges(self.time))
-        rate = float(self.max_rate[None])
+        rate = float(self._measure_max_rate(self._discharges(self.time)))
         if not math.isfinite(rate):
             raise FloatingPointError("stable_dt: the flow state is not finite")
         return min(self.params.dt_max, self.params.courant / rate) if rate > 0 else self.params.dt_max
@@ -254,11 +255,11 @@ class FlowSolver:
     def _advance(self, dt: float) -> None:
         """One step of dt: raises CourantError (state of its start restored) above the limit."""
         if self.params.order is Order.FIRST:
-            self._stage(dt, dt, self._discharges(self.time), 1, 1)
+            diag = self._stage(dt, dt, self._discharges(self.time), 1, 1)
         else:
             self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time), 1, 0)
-            self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time + dt), 0, 1)
-        diag = self.step_diag.to_numpy().astype(np.float64)
+            diag = self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time + dt), 0, 1)
+        diag = diag.to_numpy().astype(np.float64)
         courant = float(diag[DIAG_COURANT])
         if not courant <= self.params.courant_limit:
             self._restore_start()
@@ -290,17 +291,22 @@ class FlowSolver:
 
     @ti.kernel
     def _stage(self, dt: float, flux_weight: float, discharge: ti.types.vector(4, ti.f64), first: ti.i32,
-               last: ti.i32):
+               last: ti.i32) -> ti.types.vector(DIAG_SIZE, ti.f64):
         """One stage: boundary sections and ghosts, xi- and eta-face fluxes (Eqs. 11-13), cell update
-        with sources. ``first``: the stage starts the step; ``last``: it ends it (sources applied)."""
-        for _ in range(1):  # serial: boundary sections (Q spread by conveyance, normal-depth levels)
+        with sources. ``first``: the stage starts the step; ``last``: it ends it (sources applied).
+        Returns the step's diagnostics so far (step_diag: fluxes through the sides, Courant number,
+        clipped volume)."""
+        ti.loop_config(serialize=True)  # boundary sections (Q spread by conveyance, normal-depth levels)
+        for _ in range(1):
             if first:
                 for d in range(DIAG_SIZE):
                     self.step_diag[d] = 0.0
             self._section_values(discharge)
+        ti.loop_config(serialize=self.serial)
         for k in range(self.max_faces_per_side):
             self._store_ghosts(k)
-        for i, j in self.flux_xiface:
+        ti.loop_config(serialize=self.serial)
+        for i, j in ti.ndrange(self.ni + 1, self.nj):   # flux_xiface
             if i == 0:
                 self.flux_xiface[i, j] = self._boundary_flux(XI_MIN, j, flux_weight)
             elif i == self.ni:
@@ -308,7 +314,8 @@ class FlowSolver:
             else:
                 self.flux_xiface[i, j] = self._interior_flux(i - 1, j, 1, 0, self.length_xiface[i, j],
                                                              self.normal_xiface[i, j])
-        for i, j in self.flux_etaface:
+        ti.loop_config(serialize=self.serial)
+        for i, j in ti.ndrange(self.ni, self.nj + 1):   # flux_etaface
             if j == 0:
                 self.flux_etaface[i, j] = self._boundary_flux(ETA_MIN, i, flux_weight)
             elif j == self.nj:
@@ -316,23 +323,30 @@ class FlowSolver:
             else:
                 self.flux_etaface[i, j] = self._interior_flux(i, j - 1, 0, 1, self.length_etaface[i, j],
                                                               self.normal_etaface[i, j])
-        for i, j in self.h:
+        ti.loop_config(serialize=self.serial)
+        for i, j in ti.ndrange(self.ni, self.nj):
             self._update_cell(i, j, dt, first, last)
+        return ti.Vector([self.step_diag[d] for d in ti.static(range(DIAG_SIZE))])
 
     @ti.kernel
-    def _measure_max_rate(self, discharge: ti.types.vector(4, ti.f64)):
+    def _measure_max_rate(self, discharge: ti.types.vector(4, ti.f64)) -> ti.f64:
         """Largest signal rate [1/s] over the cells and boundary ghosts (for stable_dt)."""
+        ti.loop_config(serialize=True)
         for _ in range(1):
             self._section_values(discharge)
             self.max_rate[None] = 0.0
+        ti.loop_config(serialize=self.serial)
         for k in range(self.max_faces_per_side):
             self._store_ghosts(k)
-        for i, j in self.h:
+        ti.loop_config(serialize=self.serial)
+        for i, j in ti.ndrange(self.ni, self.nj):
             ti.atomic_max(self.max_rate[None], self._cell_and_ghost_rate(i, j))
+        return self.max_rate[None]
 
     @ti.kernel
     def _restore_start(self):
-        for i, j in self.h:
+        ti.loop_config(serialize=self.serial)
+        for i, j in ti.ndrange(self.ni, self.nj):
             self.h[i, j] = self.h_start[i, j]
             self.hu[i, j] = self.hu_start[i, j]
             self.hv[i, j] = self.hv_start[i, j]

@@ -660,17 +660,19 @@ class LogSystem:
     @ti.func
     def all_fluid_factors(self):
         """The drag and bed factors of every element, from the flow at it, before an advance's steps."""
+        ti.loop_config(serialize=self.serial)
         for i in range(self.n_elements):
             self.fluid_factors(i)
 
     @ti.kernel
-    def _advance_serial(self, n_substeps: ti.i32):
+    def _advance_serial(self, n_substeps: ti.i32) -> ti.types.vector(3, ti.i32):
         """The fluid factors, then n DEM steps in the same launch, the steps serialized (small
-        systems on the cpu)."""
+        systems on the cpu); returns the overflow counters (:meth:`overflows`)."""
         self.all_fluid_factors()
         ti.loop_config(serialize=True)
         for _ in range(n_substeps):
             self.step(True)
+        return self.overflows()
 
     @ti.kernel
     def _fluid_factors(self):
@@ -686,13 +688,14 @@ class LogSystem:
         neighbour lists are rebuilt after :meth:`set_log_state` and whenever an element moved skin/2
         (not at every call: between calls only the flow at the elements changes)."""
         if self.serial:
-            self._advance_serial(n_substeps)
+            overflows = self._advance_serial(n_substeps)
         else:
             self._fluid_factors()
             for _ in range(n_substeps):
                 self._advance_parallel()
+            overflows = self._read_overflows()
         self.steps += n_substeps
-        self._check_capacity()
+        self._check_capacity(overflows)
 
     # ---------------------------------------------------------------- logs leaving the reach
     @ti.kernel
@@ -760,6 +763,7 @@ class LogSystem:
 
     @ti.kernel
     def _read_log_state(self, state: ti.types.ndarray()):
+        ti.loop_config(serialize=self.serial)
         for l in range(self.n_logs):
             state[l, 0], state[l, 1] = self.centroid[l][0], self.centroid[l][1]
             state[l, 2] = self.angle[l]
@@ -768,6 +772,7 @@ class LogSystem:
 
     @ti.kernel
     def _read_elements(self, out: ti.types.ndarray()):
+        ti.loop_config(serialize=self.serial)
         for i in range(self.n_elements):
             out[i, 0], out[i, 1] = self.position[i][0], self.position[i][1]
             out[i, 2], out[i, 3] = self.velocity[i][0], self.velocity[i][1]
@@ -780,6 +785,7 @@ class LogSystem:
         out[1] = self.hash.overflow[None]
         out[5] = self.neighbour_overflow[None]
         slot = self.parity[None]
+        ti.loop_config(serialize=self.serial)
         for i in range(self.n_elements):
             ti.atomic_max(out[2], self.overlap_peak[i])
             out[3] += self.n_element_contacts[i]
@@ -790,14 +796,18 @@ class LogSystem:
         self._read_diagnostics(out)
         return out
 
-    @ti.kernel
-    def _read_overflows(self) -> ti.types.vector(3, ti.i32):
+    @ti.func
+    def overflows(self):
         """(contacts beyond capacity, elements not binned, neighbours not listed): no loop, so that
         the check after every advance costs no pass over the elements."""
         return ti.Vector([self.contact_overflow[None], self.hash.overflow[None], self.neighbour_overflow[None]])
 
-    def _check_capacity(self):
-        dropped_contacts, dropped_bins, dropped_neighbours = (int(v) for v in self._read_overflows())
+    @ti.kernel
+    def _read_overflows(self) -> ti.types.vector(3, ti.i32):
+        return self.overflows()
+
+    def _check_capacity(self, overflows):
+        dropped_contacts, dropped_bins, dropped_neighbours = (int(v) for v in overflows)
         if dropped_contacts:
             raise CapacityError(f"contact capacity exceeded: {dropped_contacts} contacts beyond it; raise "
                                f"DemParams.contact_capacity (now {self.params.contact_capacity})")
@@ -888,11 +898,13 @@ class LogSystem:
 
     @ti.kernel
     def reset_max_overlap(self):
+        ti.loop_config(serialize=self.serial)
         for i in range(self.n_elements):
             self.overlap_peak[i] = 0.0
 
     @ti.kernel
     def reset_drag_impulse(self):
         """Zero the per-element drag impulse the coupling hands back to the flow."""
+        ti.loop_config(serialize=self.serial)
         for i in range(self.n_elements):
             self.drag_impulse[i] = ti.Vector([0.0, 0.0])
