@@ -323,11 +323,12 @@ class FlowGuard:
 
     def __init__(self, flow):
         self.flow = flow
-        self.serial = getattr(flow, "serial", False)   # the scan on the calling thread (small grids)
+        self.serial = flow.serial   # the scan on the calling thread (small grids, FlowSolver.serial)
         self.first_bad = ti.field(ti.i32, shape=2)  # first flat cell index with a NaN/Inf, with a negative depth
 
     @ti.kernel
-    def _scan(self, h: ti.template(), hu: ti.template(), hv: ti.template(), tolerance: ti.f64) -> ti.types.vector(2, ti.i32):
+    def _scan(self, h: ti.template(), hu: ti.template(), hv: ti.template(),
+              tolerance: ti.f64) -> ti.types.vector(2, ti.i32):
         """(worst problem code, first flat cell index with it): NEGATIVE before NONFINITE, 0 if none."""
         self.first_bad[0] = NO_CELL
         self.first_bad[1] = NO_CELL

@@ -259,7 +259,7 @@ class FlowSolver:
         else:
             self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time), 1, 0)
             diag = self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time + dt), 0, 1)
-        diag = diag.to_numpy().astype(np.float64)
+        diag = diag.to_numpy()
         courant = float(diag[DIAG_COURANT])
         if not courant <= self.params.courant_limit:
             self._restore_start()
