@@ -323,7 +323,8 @@ class FlowGuard:
 
     def __init__(self, flow):
         self.flow = flow
-        self.serial = flow.serial   # the scan on the calling thread (small grids, FlowSolver.serial)
+        # the scan on the calling thread on small grids (FlowSolver.serial; a flow without the flag: parallel)
+        self.serial = getattr(flow, "serial", False)
         self.first_bad = ti.field(ti.i32, shape=2)  # first flat cell index with a NaN/Inf, with a negative depth
 
     @ti.kernel
