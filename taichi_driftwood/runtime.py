@@ -45,7 +45,7 @@ def active() -> dict | None:
 def serial_loops(items: int) -> bool:
     """Whether a kernel's loops over ``items`` (cells, elements) run serialized on the calling thread:
     on the cpu, with one thread, or with loops so short that the thread pool does not earn its
-    hand-off back. A parallel loop wakes a pool thread and waits for it, 60-100 us on this project's
+    hand-off back. A parallel loop wakes a pool thread and waits for it, 50-100 us on this project's
     2-core VM, against about 15 us for the whole launch of a serialized one (docs/performance.md,
     "Small loops on the calling thread"). Never on a gpu."""
     settings = _active or {}
