@@ -99,24 +99,24 @@ def profile(system, steps: int, repeats: int) -> dict[str, float]:
     @ti.kernel
     def forces(k: ti.i32):
         ti.loop_config(serialize=True)
-        for _ in range(k):
-            for i in range(n):   # the serial loop's pair-once form: reactions scattered upward
-                system.force[i] = ti.Vector([0.0, 0.0])
-                system.torque[i] = 0.0
-                system.n_element_contacts[i] = 0
-            for i in range(n):
-                contact, torque, deepest = system.contact_forces(i, 1, True)
-                system.force[i] = contact + system.fluid_and_bed_forces(i)
-                system.torque[i] = torque
+        for _ in range(k):   # the serial loop's pair-once form, the logs that do not move alone
+            system.element_forces(True)
 
     @ti.kernel
     def rigid(k: ti.i32):
         ti.loop_config(serialize=True)
-        for _ in range(k):
+        for _ in range(k):   # with the drag of the logs that move alone
             system.rigid_correction()
 
+    @ti.kernel
+    def alone(k: ti.i32):
+        ti.loop_config(serialize=True)
+        for _ in range(k):   # at every relist: the lone logs placed, then found again
+            system.place_alone_logs(False)
+            system.mark_alone()
+
     stages = {"relist": relist, "relist_stale": relist_stale, "obstacles": obstacle_search, "forces": forces,
-              "rigid": rigid}
+              "rigid": rigid, "alone": alone}
     out = {}
     for name, kernel in stages.items():
         kernel(1)

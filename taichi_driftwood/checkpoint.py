@@ -18,7 +18,7 @@ import numpy as np
 
 from . import __version__
 
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2  # 2: LogSystem.alone (session 9)
 LIST_MARK = "python_list"   # attribute of a dataset that was a list
 
 

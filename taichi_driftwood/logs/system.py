@@ -14,6 +14,11 @@ from it, and the contact springs. One DEM step is, in the order of the equations
     drag, bed friction             Eq. 1 and grounding, added to the element force
     rigid_correction               Eqs. 5-8, then Eq. 9 for the log as a whole (exact shape)
 
+In the serial loop a log with nothing listed to touch (no pair, no obstacle) and afloat *moves
+alone* (mark_alone): its elements skip the force loop, the rigid correction takes their drag from
+the log state in the same operations, and they are placed only where read (a relist, the end of an
+advance). While the logs drift apart that is most of them.
+
 All element arrays are packed: log l owns elements first[l] .. first[l] + count[l] - 1. A log
 that left the modelled reach is retired (retire_logs): it stays where it is, out of every stage.
 """
@@ -40,6 +45,7 @@ BUCKET_BASE = 8            # auto bucket capacity: BUCKET_BASE (1 + (cell / smal
 NEIGHBOUR_BASE = 8         # auto neighbour capacity: NEIGHBOUR_BASE (listing distance / smallest diameter)^2
 RELIST_STALE = 1           # relist_now: the lists of the stale logs are rebuilt in this step
 RELIST_ALL = 2             # relist_now: every list is rebuilt (after set_log_state)
+REJOINING = 2              # alone: the log got a partner in this step's partial relist
 
 
 class CapacityError(RuntimeError):
@@ -109,6 +115,8 @@ class LogSystem:
         self.log_inertia = ti.field(float, n)            # about the centroid, with the I_p [kg m2]
         self.retired = ti.field(ti.i8, n)                # 1: the log left the modelled reach (retire_logs)
         self.stale = ti.field(ti.i8, n)                  # 1: moved skin/2 since listed, or retired: relist it
+        self.alone = ti.field(ti.i8, n)                  # 1: nothing listed to touch, afloat (serial loop:
+        # moved as a whole from its log state, its elements placed only when read; see mark_alone)
 
     def _allocate_elements(self):
         n, cap, listed = self.n_elements, self.params.contact_capacity, self.neighbour_capacity
@@ -365,6 +373,8 @@ class LogSystem:
                 if ti.static(self.obstacles.count > 0):
                     if self.is_stale(i) and self.element_retired[i] == 0:
                         self.list_obstacles(i)
+                        if self.n_obstacles_listed[i] > 0:
+                            self.rejoin(self.log_of[i])
 
     @ti.func
     def is_stale(self, j):
@@ -401,21 +411,29 @@ class LogSystem:
         its springs set aside)."""
         if j > i:
             self.append_neighbour(i, j)
+            self.rejoin(self.log_of[i])
+            self.rejoin(self.log_of[j])
         elif not self.is_stale(j):   # a stale j lists the pair itself
             if self.list_open[j] == 0:
                 self.keep_springs(j)
                 self.list_open[j] = ti.i8(1)
             self.append_neighbour(j, i)
+            self.rejoin(self.log_of[i])
+            self.rejoin(self.log_of[j])
 
     @ti.func
     def relist(self):
         """The serial loop's relist, when due: the stale logs' lists alone while they hold at most
         partial_relist_max of the elements, else (and after set_log_state) every list."""
         if self.relist_now[None] == RELIST_ALL or self.stale_elements[None] > ti.static(self.partial_relist_limit):
+            self.place_alone_logs(False)
             self.hash.rebin(self.position, self.relist_now, self.element_retired)
             self.relist_half()
+            self.mark_alone()
         else:
+            self.place_alone_logs(True)
             self.relist_stale()
+            self.rejoin_alone_logs()
 
     @ti.func
     def clear_stale(self):
@@ -539,18 +557,19 @@ class LogSystem:
                                                 self.flow_depth[i], d)
 
     @ti.func
-    def fluid_and_bed_forces(self, i):
-        """Eq. 1 drag from the local flow, scaled by the wetted frontal fraction where grounded,
-        plus Coulomb bed friction from the submerged weight (docs/logs.md, Grounding)."""
+    def fluid_and_bed_forces(self, i, u):
+        """Eq. 1 drag from the local flow on element i moving at u, scaled by the wetted frontal
+        fraction where grounded, plus Coulomb bed friction from the submerged weight (docs/logs.md,
+        Grounding)."""
         total = ti.Vector([0.0, 0.0])
         if ti.static(self.features.drag):
-            drag = element_drag(self.drag_coefficient[i], self.flow_velocity[i], self.velocity[i])
+            drag = element_drag(self.drag_coefficient[i], self.flow_velocity[i], u)
             self.drag_impulse[i] += drag * self.params.dt
             total += drag
         if ti.static(self.features.grounding):
             normal = self.bed_load[i]
             if normal > 0.0:   # afloat (most elements): no friction to compute
-                total += bed_friction(self.velocity[i], normal, self.params.mu_bed, self.params.bed_slip_speed)
+                total += bed_friction(u, normal, self.params.mu_bed, self.params.bed_slip_speed)
         return total
 
     @ti.func
@@ -560,33 +579,45 @@ class LogSystem:
         Eq. 4 contact forces and Eq. 3 torques, Eq. 1 drag and bed friction. Gathered (each pair
         evaluated by both elements, no float atomics: any loop order gives the same sums) or, with
         ``pair_once`` in a serial loop, each pair once with its reaction scattered (half the
-        contact work, the same sums)."""
+        contact work, the same sums), for the elements of the logs that do not move alone."""
         old = self.parity[None]
         new = 1 - old
-        if ti.static(pair_once):
+        if ti.static(pair_once):   # the logs that may touch something; the others move alone
+            for l in range(self.n_logs):
+                if self.alone[l] == 0 and self.retired[l] == 0:
+                    for i in range(self.first[l], self.first[l] + self.count[l]):
+                        self.force[i] = ti.Vector([0.0, 0.0])
+                        self.torque[i] = 0.0
+                        self.n_element_contacts[i] = 0
+            for l in range(self.n_logs):
+                if self.alone[l] == 0 and self.retired[l] == 0:
+                    for i in range(self.first[l], self.first[l] + self.count[l]):
+                        self.element_force(i, old, new, pair_once)
+        else:
             for i in range(self.n_elements):
-                self.force[i] = ti.Vector([0.0, 0.0])
-                self.torque[i] = 0.0
-                self.n_element_contacts[i] = 0
-        for i in range(self.n_elements):
-            if self.element_retired[i] != 0:   # left the reach: no contacts, no forces
-                self.force[i] = ti.Vector([0.0, 0.0])
-                self.torque[i] = 0.0
-                self.n_element_contacts[i] = 0
-                self.n_obstacle_contacts[new, i] = 0
-            else:
-                if not ti.static(pair_once):
+                if self.element_retired[i] != 0:   # left the reach: no contacts, no forces
+                    self.force[i] = ti.Vector([0.0, 0.0])
+                    self.torque[i] = 0.0
+                    self.n_element_contacts[i] = 0
+                    self.n_obstacle_contacts[new, i] = 0
+                else:
                     if self.relist_now[None] != 0:   # each element's full list, then its forces
                         self.keep_springs(i)
                         self.gather_neighbours(i)
                         self.finish_list(i)
-                if ti.static(self.obstacles.count > 0):
-                    self.find_obstacle_contacts(i, old, new)
-                contact, torque, deepest = self.contact_forces(i, new, pair_once)
-                self.force[i] = contact + self.fluid_and_bed_forces(i)
-                self.torque[i] = torque
-                if deepest > 0.0:
-                    self.overlap_peak[i] = ti.max(self.overlap_peak[i], deepest)
+                    self.element_force(i, old, new, pair_once)
+
+    @ti.func
+    def element_force(self, i, old, new, pair_once: ti.template()):
+        """Element i's obstacle contacts found with their springs, its Eq. 4 contact forces and
+        Eq. 3 torques, its Eq. 1 drag and bed friction."""
+        if ti.static(self.obstacles.count > 0):
+            self.find_obstacle_contacts(i, old, new)
+        contact, torque, deepest = self.contact_forces(i, new, pair_once)
+        self.force[i] = contact + self.fluid_and_bed_forces(i, self.velocity[i])
+        self.torque[i] = torque
+        if deepest > 0.0:
+            self.overlap_peak[i] = ti.max(self.overlap_peak[i], deepest)
 
     @ti.func
     def place_elements(self, l, R):
@@ -597,6 +628,68 @@ class LogSystem:
             self.position[k] = self.centroid[l] + q
             self.velocity[k] = rigid_velocity(self.log_velocity[l], q, R)
             self.spin[k] = self.omega[l]
+
+    @ti.func
+    def place_ends(self, l):
+        """The end elements of log l placed (Eq. 8): all :meth:`moved_since_listed` reads."""
+        axis = axis_of(self.angle[l])
+        for k in ti.static(range(2)):
+            e = self.first[l] + k * (self.count[l] - 1)
+            self.position[e] = self.centroid[l] + self.offset[e] * axis
+
+    @ti.func
+    def place_alone_logs(self, stale_only: ti.template()):
+        """The elements of the logs moving alone (``stale_only``: of those relisted now) placed where
+        their logs are, before they are read."""
+        for l in range(self.n_logs):
+            if self.alone[l] != 0 and (not ti.static(stale_only) or self.stale[l] != 0):
+                self.place_elements(l, -self.omega[l])
+
+    @ti.func
+    def rejoin(self, l):
+        """A partial relist listed a partner for log l: if it moved alone, it rejoins the element loop."""
+        if self.alone[l] == 1:
+            self.alone[l] = ti.i8(REJOINING)
+
+    @ti.func
+    def rejoin_alone_logs(self):
+        """After a partial relist: the logs that got a partner are placed and step with their elements
+        again. One that lost its last partner moves alone only from the next :meth:`mark_alone` (at the
+        next full relist or advance): treating a lone log as touching is only slower."""
+        for l in range(self.n_logs):
+            if self.alone[l] == REJOINING:
+                self.place_elements(l, -self.omega[l])
+                self.alone[l] = ti.i8(0)
+
+    @ti.func
+    def mark_alone(self):
+        """Which logs move alone in the serial loop's steps: not retired, afloat (no bed friction),
+        no obstacle listed for any element, no pair listed with any element of another log. Until
+        its lists are rebuilt such a log can touch nothing (Verlet), so its forces are its drag
+        alone: the rigid correction takes them from its log state, in the same operations as the
+        element loop would (bit for bit without fast math), and its elements are placed only when
+        read (a relist, the end of an advance). Their contact sums, and those of retired logs, are
+        zeroed here once."""
+        for l in range(self.n_logs):
+            self.alone[l] = ti.i8(1) if self.retired[l] == 0 else ti.i8(0)
+        for i in range(self.n_elements):
+            touching = self.n_neighbours[i] > 0
+            if ti.static(self.obstacles.count > 0):
+                touching = touching or self.n_obstacles_listed[i] > 0
+            if ti.static(self.features.grounding):
+                touching = touching or self.bed_load[i] > 0.0
+            if touching:
+                self.alone[self.log_of[i]] = ti.i8(0)
+            for s in range(self.n_neighbours[i]):
+                self.alone[self.log_of[self.neighbour[i, s]]] = ti.i8(0)
+        for l in range(self.n_logs):
+            if self.alone[l] != 0 or self.retired[l] != 0:
+                for i in range(self.first[l], self.first[l] + self.count[l]):
+                    self.force[i] = ti.Vector([0.0, 0.0])
+                    self.torque[i] = 0.0
+                    self.n_element_contacts[i] = 0
+                    for slot in ti.static(range(HISTORY_SLOTS)):
+                        self.n_obstacle_contacts[slot, i] = 0
 
     @ti.func
     def moved_since_listed(self, l):
@@ -624,17 +717,27 @@ class LogSystem:
                 axis = axis_of(self.angle[l])
                 force = ti.Vector([0.0, 0.0])
                 moment = 0.0
-                for k in range(self.first[l], self.first[l] + self.count[l]):
-                    f = self.force[k]
-                    force += f
-                    moment += cross(f, self.offset[k] * axis) - self.torque[k]
+                if self.alone[l] != 0:   # its forces are its drag alone, at the velocities of Eq. 8
+                    for k in range(self.first[l], self.first[l] + self.count[l]):
+                        q = self.offset[k] * axis
+                        f = self.fluid_and_bed_forces(k, rigid_velocity(self.log_velocity[l], q, -self.omega[l]))
+                        force += f
+                        moment += cross(f, q)
+                else:
+                    for k in range(self.first[l], self.first[l] + self.count[l]):
+                        f = self.force[k]
+                        force += f
+                        moment += cross(f, self.offset[k] * axis) - self.torque[k]
                 T = self.log_velocity[l] + force / self.log_mass[l] * dt
                 R = moment / self.log_inertia[l] * dt - self.omega[l]
                 self.log_velocity[l] = T
                 self.omega[l] = -R
                 self.centroid[l] += T * dt
                 self.angle[l] = wrap_angle(self.angle[l] - R * dt)
-                self.place_elements(l, R)
+                if self.alone[l] != 0:   # only its two ends, for the Verlet test
+                    self.place_ends(l)
+                else:
+                    self.place_elements(l, R)
                 if self.moved_since_listed(l) > (0.5 * self.skin) ** 2:   # Verlet: a pair may now touch
                     self.relist_next[None] = RELIST_STALE                  # that was not listed
                     self.stale[l] = ti.i8(1)
@@ -670,8 +773,14 @@ class LogSystem:
         systems on the cpu); returns the overflow counters (:meth:`overflows`)."""
         self.all_fluid_factors()
         ti.loop_config(serialize=True)
+        for _ in range(1):
+            self.mark_alone()
+        ti.loop_config(serialize=True)
         for _ in range(n_substeps):
             self.step(True)
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            self.place_alone_logs(False)
         return self.overflows()
 
     @ti.kernel
