@@ -35,7 +35,7 @@ class LogGuard:
                 f"= {self.overlap_limit / self.diameter:g} d = {self.overlap_limit:.3g} m at element {e} of log "
                 f"{int(m.element_log[e])}, x = {x:.6g} m, y = {y:.6g} m, {when}: contacts too soft for this load "
                 f"(raise dem.k_n with a smaller dem.dt); the run stopped, output written before is kept")
-        status = m.coupling.locator.status.to_numpy()[: m.logs.n_elements]
+        status = m.coupling.locator.statuses(m.logs.n_elements)
         beyond = np.bincount(m.element_log[status == BEYOND_BANK], minlength=m.logs.n_logs)
         escaped = np.flatnonzero(beyond > 0.5 * m.elements_per_log)
         if escaped.size:

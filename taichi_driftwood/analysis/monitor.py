@@ -55,7 +55,7 @@ class LogMonitor:
         speed = np.linalg.norm(state["velocity"], axis=1)
         positions = self.logs.element_positions()
         caught = self.tracker.update(sim.clock.time, speed, released, positions, self.element_radius, self.element_log)
-        peaks = self.logs.overlap_peak.to_numpy()[: self.logs.n_elements]
+        peaks = self.logs.overlap_peaks()
         worst = int(np.argmax(peaks))
         overlap = float(peaks[worst])
         self.logs.reset_max_overlap()
@@ -69,7 +69,7 @@ class LogMonitor:
         h.contacts.append(int(self.logs.contact_count()))
         h.lost_elements.append(int(self.coupling.lost_elements))
         h.past_end_elements.append(int(self.coupling.past_end_elements))
-        past = self.coupling.locator.status.to_numpy()[: self.logs.n_elements] == BEYOND_END
+        past = self.coupling.locator.statuses(self.logs.n_elements) == BEYOND_END
         h.logs_past_end.append(int((np.bincount(self.element_log[past], minlength=self.logs.n_logs)
                                     == self.elements_per_log).sum()))
         self.latest = dict(state, speed=speed, released=released, retired=retired, caught_by=caught, caught=caught >= 0,

@@ -24,10 +24,14 @@ INSIDE, BEYOND_BANK, BEYOND_END = 0, 1, 2  # where an element is: in a cell, pas
 
 
 @ti.func
-def edge_side(ax, ay, bx, by, px, py):
-    """Signed distance of p from the line a->b, positive on the left (inside a counter-clockwise cell)."""
-    ex, ey = bx - ax, by - ay
-    return (ex * (py - ay) - ey * (px - ax)) / ti.sqrt(ex * ex + ey * ey)
+def edge_cross(ax, ay, bx, by, px, py):
+    """(b - a) x (p - a): positive with p left of the line a->b (inside a counter-clockwise cell)."""
+    return (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+
+
+@ti.func
+def edge_length(ax, ay, bx, by):
+    return ti.sqrt((bx - ax) * (bx - ax) + (by - ay) * (by - ay))
 
 
 @ti.data_oriented
@@ -74,14 +78,19 @@ class ElementLocator:
             x10, y10 = self.x_node[i + 1, j], self.y_node[i + 1, j]
             x11, y11 = self.x_node[i + 1, j + 1], self.y_node[i + 1, j + 1]
             x01, y01 = self.x_node[i, j + 1], self.y_node[i, j + 1]
-            s_south = edge_side(x00, y00, x10, y10, px, py)  # eta-face j
-            s_east = edge_side(x10, y10, x11, y11, px, py)  # xi-face i+1
-            s_north = edge_side(x11, y11, x01, y01, px, py)  # eta-face j+1
-            s_west = edge_side(x01, y01, x00, y00, px, py)  # xi-face i
-            worst = ti.min(ti.min(s_south, s_east), ti.min(s_north, s_west))
-            if worst >= 0.0:
-                outcome = INSIDE
+            c_south = edge_cross(x00, y00, x10, y10, px, py)  # eta-face j
+            c_east = edge_cross(x10, y10, x11, y11, px, py)  # xi-face i+1
+            c_north = edge_cross(x11, y11, x01, y01, px, py)  # eta-face j+1
+            c_west = edge_cross(x01, y01, x00, y00, px, py)  # xi-face i
+            if ti.min(ti.min(c_south, c_east), ti.min(c_north, c_west)) >= 0.0:
+                outcome = INSIDE   # the usual case: still in its cell, no distances needed
                 break
+            # signed distances from the four edges: the walk crosses the one p lies farthest beyond
+            s_south = c_south / edge_length(x00, y00, x10, y10)
+            s_east = c_east / edge_length(x10, y10, x11, y11)
+            s_north = c_north / edge_length(x11, y11, x01, y01)
+            s_west = c_west / edge_length(x01, y01, x00, y00)
+            worst = ti.min(ti.min(s_south, s_east), ti.min(s_north, s_west))
             di, dj = 0, 0
             if s_south == worst:
                 dj = -1
@@ -119,6 +128,19 @@ class ElementLocator:
             a -= (fx * yb - fy * xb) / det
             b -= (xa * fy - ya * fx) / det
         return ti.min(ti.max(a, 0.0), 1.0), ti.min(ti.max(b, 0.0), 1.0)
+
+    def statuses(self, n_active: int) -> np.ndarray:
+        """(n_active,) where each element was found by the last :meth:`locate`: INSIDE, BEYOND_BANK
+        or BEYOND_END."""
+        out = np.zeros(n_active, dtype=np.int32)
+        self._read_statuses(out, n_active)
+        return out
+
+    @ti.kernel
+    def _read_statuses(self, out: ti.types.ndarray(), n_active: ti.i32):
+        ti.loop_config(serialize=self.serial)   # a small read on the calling thread (no pool hand-off)
+        for e in range(n_active):
+            out[e] = self.status[e]
 
     @ti.func
     def stencil_cell(self, e, k):

@@ -812,6 +812,7 @@ class LogSystem:
         """Retire every log not yet retired whose elements all have ``where[e] == code``; returns how
         many were retired."""
         retired = 0
+        ti.loop_config(serialize=self.serial)
         for l in range(self.n_logs):
             if self.retired[l] == 0:
                 outside = True
@@ -847,7 +848,15 @@ class LogSystem:
 
     def retired_logs(self) -> np.ndarray:
         """(n_logs,) bool: the logs taken out by :meth:`retire_logs`."""
-        return self.retired.to_numpy().astype(bool)
+        out = np.zeros(self.n_logs, dtype=np.int32)
+        self._read_retired(out)
+        return out.astype(bool)
+
+    @ti.kernel
+    def _read_retired(self, out: ti.types.ndarray()):
+        ti.loop_config(serialize=self.serial)   # small reads on the calling thread (no pool hand-off)
+        for l in range(self.n_logs):
+            out[l] = ti.cast(self.retired[l], ti.i32)
 
     # ---------------------------------------------------------------- state
     @ti.kernel
@@ -1000,6 +1009,18 @@ class LogSystem:
         """Current contacts: element pairs counted once, element-obstacle contacts once each."""
         d = self._diagnostics()
         return int(d[3]) // 2 + int(d[4])
+
+    def overlap_peaks(self) -> np.ndarray:
+        """(n_elements,) the largest overlap of each element since :meth:`reset_max_overlap` [m]."""
+        out = np.zeros(self.n_elements)
+        self._read_overlap_peaks(out)
+        return out
+
+    @ti.kernel
+    def _read_overlap_peaks(self, out: ti.types.ndarray()):
+        ti.loop_config(serialize=self.serial)
+        for i in range(self.n_elements):
+            out[i] = self.overlap_peak[i]
 
     def max_overlap(self) -> float:
         """Largest contact overlap [m] seen since construction or :meth:`reset_max_overlap`."""
