@@ -31,6 +31,7 @@ def edge_cross(ax, ay, bx, by, px, py):
 
 @ti.func
 def edge_length(ax, ay, bx, by):
+    """Length of the edge a->b."""
     return ti.sqrt((bx - ax) * (bx - ax) + (by - ay) * (by - ay))
 
 
