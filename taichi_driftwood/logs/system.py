@@ -424,7 +424,9 @@ class LogSystem:
     @ti.func
     def relist(self):
         """The serial loop's relist, when due: the stale logs' lists alone while they hold at most
-        partial_relist_max of the elements, else (and after set_log_state) every list."""
+        partial_relist_max of the elements, else (and after set_log_state) every list. The elements
+        of the logs that move alone are placed first (those read); after a full relist the lone
+        logs are found anew, after a partial one those that got a partner rejoin the element loop."""
         if self.relist_now[None] == RELIST_ALL or self.stale_elements[None] > ti.static(self.partial_relist_limit):
             self.place_alone_logs(False)
             self.hash.rebin(self.position, self.relist_now, self.element_retired)
