@@ -7,7 +7,24 @@ constant rebuilt differently; fields are a few MB even for the paper's scene.
 """
 
 import numpy as np
+import taichi as ti
 from taichi.lang.field import Field
+
+
+def read_prefix(field: Field, n: int, dtype, serial: bool) -> np.ndarray:
+    """The first ``n`` entries of a scalar field as an array of ``dtype``. ``serial``: on the calling
+    thread, for the small reads of a run's monitors (``to_numpy`` wakes the cpu thread pool, 50-100 us
+    on this project's VM; docs/performance.md, "Small loops on the calling thread")."""
+    out = np.zeros(n, dtype=dtype)
+    _copy_prefix(field, out, n, serial)
+    return out
+
+
+@ti.kernel
+def _copy_prefix(field: ti.template(), out: ti.types.ndarray(), n: ti.i32, serial: ti.template()):
+    ti.loop_config(serialize=serial)
+    for i in range(n):
+        out[i] = field[i]
 
 
 def field_arrays(obj) -> dict[str, np.ndarray]:

@@ -16,6 +16,7 @@ import taichi as ti
 
 from .. import runtime
 from ..grid import Grid
+from ..state import read_prefix
 
 WALK_STEPS = 64  # cells an element may be walked per flow step: far more than it moves (< 1 cell)
 NEWTON_STEPS = 6  # inverse bilinear map: quadratic convergence from the cell centre
@@ -133,15 +134,7 @@ class ElementLocator:
     def statuses(self, n_active: int) -> np.ndarray:
         """(n_active,) where each element was found by the last :meth:`locate`: INSIDE, BEYOND_BANK
         or BEYOND_END."""
-        out = np.zeros(n_active, dtype=np.int32)
-        self._read_statuses(out, n_active)
-        return out
-
-    @ti.kernel
-    def _read_statuses(self, out: ti.types.ndarray(), n_active: ti.i32):
-        ti.loop_config(serialize=self.serial)   # a small read on the calling thread (no pool hand-off)
-        for e in range(n_active):
-            out[e] = self.status[e]
+        return read_prefix(self.status, n_active, np.int32, self.serial)
 
     @ti.func
     def stencil_cell(self, e, k):

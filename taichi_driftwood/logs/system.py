@@ -29,7 +29,7 @@ import numpy as np
 import taichi as ti
 
 from .. import runtime
-from ..state import field_arrays, load_field_arrays
+from ..state import field_arrays, load_field_arrays, read_prefix
 from .contacts import (contact_force_on_element, cross, drag_factor, element_drag, pair_relative_velocity,
                        spring_dashpot)
 from .grounding import bed_friction, bed_normal_force, draft_fraction, frontal_wet_fraction, wet_frontal_fraction
@@ -410,16 +410,19 @@ class LogSystem:
         i's list, with another log's into the lower element's list (opened first if it was not:
         its springs set aside)."""
         if j > i:
-            self.append_neighbour(i, j)
-            self.rejoin(self.log_of[i])
-            self.rejoin(self.log_of[j])
+            self.list_stale_pair(i, j)
         elif not self.is_stale(j):   # a stale j lists the pair itself
             if self.list_open[j] == 0:
                 self.keep_springs(j)
                 self.list_open[j] = ti.i8(1)
-            self.append_neighbour(j, i)
-            self.rejoin(self.log_of[i])
-            self.rejoin(self.log_of[j])
+            self.list_stale_pair(j, i)
+
+    @ti.func
+    def list_stale_pair(self, lower, upper):
+        """The pair into the lower element's list; a log of it that moved alone rejoins the element loop."""
+        self.append_neighbour(lower, upper)
+        self.rejoin(self.log_of[lower])
+        self.rejoin(self.log_of[upper])
 
     @ti.func
     def relist(self):
@@ -588,9 +591,7 @@ class LogSystem:
             for l in range(self.n_logs):
                 if self.alone[l] == 0 and self.retired[l] == 0:
                     for i in range(self.first[l], self.first[l] + self.count[l]):
-                        self.force[i] = ti.Vector([0.0, 0.0])
-                        self.torque[i] = 0.0
-                        self.n_element_contacts[i] = 0
+                        self.clear_sums(i)
             for l in range(self.n_logs):
                 if self.alone[l] == 0 and self.retired[l] == 0:
                     for i in range(self.first[l], self.first[l] + self.count[l]):
@@ -598,9 +599,7 @@ class LogSystem:
         else:
             for i in range(self.n_elements):
                 if self.element_retired[i] != 0:   # left the reach: no contacts, no forces
-                    self.force[i] = ti.Vector([0.0, 0.0])
-                    self.torque[i] = 0.0
-                    self.n_element_contacts[i] = 0
+                    self.clear_sums(i)
                     self.n_obstacle_contacts[new, i] = 0
                 else:
                     if self.relist_now[None] != 0:   # each element's full list, then its forces
@@ -608,6 +607,13 @@ class LogSystem:
                         self.gather_neighbours(i)
                         self.finish_list(i)
                     self.element_force(i, old, new, pair_once)
+
+    @ti.func
+    def clear_sums(self, i):
+        """Element i's force, torque and contact count set to none."""
+        self.force[i] = ti.Vector([0.0, 0.0])
+        self.torque[i] = 0.0
+        self.n_element_contacts[i] = 0
 
     @ti.func
     def element_force(self, i, old, new, pair_once: ti.template()):
@@ -687,9 +693,7 @@ class LogSystem:
         for l in range(self.n_logs):
             if self.alone[l] != 0 or self.retired[l] != 0:
                 for i in range(self.first[l], self.first[l] + self.count[l]):
-                    self.force[i] = ti.Vector([0.0, 0.0])
-                    self.torque[i] = 0.0
-                    self.n_element_contacts[i] = 0
+                    self.clear_sums(i)
                     for slot in ti.static(range(HISTORY_SLOTS)):
                         self.n_obstacle_contacts[slot, i] = 0
 
@@ -850,15 +854,7 @@ class LogSystem:
 
     def retired_logs(self) -> np.ndarray:
         """(n_logs,) bool: the logs taken out by :meth:`retire_logs`."""
-        out = np.zeros(self.n_logs, dtype=np.int32)
-        self._read_retired(out)
-        return out.astype(bool)
-
-    @ti.kernel
-    def _read_retired(self, out: ti.types.ndarray()):
-        ti.loop_config(serialize=self.serial)   # small reads on the calling thread (no pool hand-off)
-        for l in range(self.n_logs):
-            out[l] = ti.cast(self.retired[l], ti.i32)
+        return read_prefix(self.retired, self.n_logs, np.int32, self.serial).astype(bool)
 
     # ---------------------------------------------------------------- state
     @ti.kernel
@@ -1014,15 +1010,7 @@ class LogSystem:
 
     def overlap_peaks(self) -> np.ndarray:
         """(n_elements,) the largest overlap of each element since :meth:`reset_max_overlap` [m]."""
-        out = np.zeros(self.n_elements)
-        self._read_overlap_peaks(out)
-        return out
-
-    @ti.kernel
-    def _read_overlap_peaks(self, out: ti.types.ndarray()):
-        ti.loop_config(serialize=self.serial)
-        for i in range(self.n_elements):
-            out[i] = self.overlap_peak[i]
+        return read_prefix(self.overlap_peak, self.n_elements, np.float64, self.serial)
 
     def max_overlap(self) -> float:
         """Largest contact overlap [m] seen since construction or :meth:`reset_max_overlap`."""
