@@ -59,6 +59,8 @@ def main():
     p.add_argument("--skin-fraction", type=float, help="Verlet skin / smallest element diameter (default: the package's)")
     p.add_argument("--partial-relist-max", type=float,
                    help="DemParams.partial_relist_max (default: the package's; 0: every relist rebuilds every list)")
+    p.add_argument("--relist-along", type=float,
+                   help="DemParams.relist_along (default: the package's; 1: relist only the logs that moved skin/2)")
     args = p.parse_args()
     if (args.save is None) == (args.load is None):
         p.error("give one of --save and --load")
@@ -67,10 +69,12 @@ def main():
     if args.skin_fraction is not None:
         from taichi_driftwood.logs import system
         system.SKIN_FRACTION = args.skin_fraction
-    if args.partial_relist_max is not None:
+    relisting = {name: value for name, value in (("partial_relist_max", args.partial_relist_max),
+                                                 ("relist_along", args.relist_along)) if value is not None}
+    if relisting:
         import functools
         from taichi_driftwood import build_logs
-        build_logs.DemParams = functools.partial(build_logs.DemParams, partial_relist_max=args.partial_relist_max)
+        build_logs.DemParams = functools.partial(build_logs.DemParams, **relisting)
     print(machine_line("cpu", "f64", args.threads))
     scene, sim = build(args.scene, args.preset, args.until + 1.0)
     if args.save:
@@ -86,11 +90,15 @@ def main():
     times = []
     for _ in range(args.repeats):
         restore(logs, frozen)
+        before = logs.relist_counts()
         start = time.perf_counter()
         logs.advance(args.steps)
         times.append(time.perf_counter() - start)
+    relists = {k: v - before[k] for k, v in logs.relist_counts().items()}
     rate = logs.n_elements * args.steps / statistics.median(times)
     contacts = 2 * logs.contact_count() / logs.n_elements
+    print(f"relists in a run: {relists['full']} full, {relists['partial']} partial of "
+          f"{relists['partial_elements']} elements in all")
     print(f"t = {float(frozen['time']):g} s, {logs.n_elements} elements, {contacts:.2f} contacts per element, "
           f"{args.steps} steps x {args.repeats}: {rate:.3e} element-steps/s "
           f"({1e9 / rate:.1f} ns per element-step; runs {min(times) * 1e3:.1f}-{max(times) * 1e3:.1f} ms)")

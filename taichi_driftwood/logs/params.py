@@ -47,6 +47,8 @@ class DemParams:
     partial_relist_max: float = 0.5    # serial loop: while the logs that moved skin/2 hold at most this
                                        # fraction of the elements, only their lists are rebuilt; else
                                        # every list (0: always every list; docs/performance.md)
+    relist_along: float = 0.5          # serial loop: a due relist also relists the logs that moved more than
+                                       # this fraction of skin/2 (fewer, larger relists; 1: only the due ones)
     neighbour_capacity: int | None = None  # listed neighbours per element; None: from the shapes and skin
     bucket_capacity: int | None = None  # elements one hash bucket can hold; None: from the shapes
     loop: str = "auto"                 # "serial": one kernel runs all substeps; "parallel": one launch
@@ -68,6 +70,8 @@ class DemParams:
             raise ValueError(f"DemParams.skin = {self.skin} must be >= 0")
         if not 0.0 <= self.partial_relist_max <= 1.0:
             raise ValueError(f"DemParams.partial_relist_max = {self.partial_relist_max} must be in [0, 1]")
+        if not 0.0 <= self.relist_along <= 1.0:
+            raise ValueError(f"DemParams.relist_along = {self.relist_along} must be in [0, 1]")
         if self.neighbour_capacity is not None and self.neighbour_capacity < 1:
             raise ValueError(f"DemParams.neighbour_capacity = {self.neighbour_capacity} must be >= 1")
         if self.bucket_capacity is not None and self.bucket_capacity < 1:

@@ -6,9 +6,10 @@ from it, and the contact springs. One DEM step is, in the order of the equations
 
     relist neighbours              Verlet lists from the hashed cells (neighbours.py), and of the
                                    obstacles from their static bins, only for the logs that moved
-                                   half the skin since they were listed or were retired (serial
-                                   loop; every list once they hold more than partial_relist_max of
-                                   the elements, in the parallel loop, and after set_log_state)
+                                   half the skin since they were listed or were retired, with
+                                   those that moved relist_along of it (serial loop; every list
+                                   once they hold more than partial_relist_max of the elements, in
+                                   the parallel loop, and after set_log_state)
     contact_forces                 Eq. 4 with other logs and obstacles, gathered per element (parallel
                                    loop) or each pair once with its reaction scattered (serial loop)
     drag, bed friction             Eq. 1 and grounding, added to the element force
@@ -163,6 +164,8 @@ class LogSystem:
         self.relist_now = ti.field(ti.i32, ())             # RELIST_STALE, RELIST_ALL: lists rebuilt in this step
         self.relist_next = ti.field(ti.i32, ())            # RELIST_STALE: a log moved skin/2 since listed
         self.stale_elements = ti.field(ti.i32, ())         # elements of the stale logs
+        self.relist_tally = ti.field(ti.i32, 3)            # serial loop: full relists, partial ones, and the
+        # elements the partial ones relisted, since the system was built (relist_counts)
         self.contact_overflow = ti.field(ti.i32, ())       # contacts beyond contact_capacity
         self.neighbour_overflow = ti.field(ti.i32, ())     # neighbours dropped for lack of capacity
 
@@ -426,19 +429,37 @@ class LogSystem:
 
     @ti.func
     def relist(self):
-        """The serial loop's relist, when due: the stale logs' lists alone while they hold at most
-        partial_relist_max of the elements, else (and after set_log_state) every list. The elements
+        """The serial loop's relist, when due: the stale logs, with those that moved relist_along of
+        skin/2 (:meth:`stale_early`), relist alone while they hold at most partial_relist_max of
+        the elements, else (and after set_log_state) every list. The elements
         of the logs that move alone are placed first (those read); after a full relist the lone
         logs are found anew, after a partial one those that got a partner rejoin the element loop."""
+        if ti.static(self.params.relist_along < 1.0):
+            if self.relist_now[None] != RELIST_ALL:
+                self.stale_early()
         if self.relist_now[None] == RELIST_ALL or self.stale_elements[None] > ti.static(self.partial_relist_limit):
             self.place_alone_logs(False)
             self.hash.rebin(self.position, self.relist_now, self.element_retired)
             self.relist_half()
             self.mark_alone()
+            self.relist_tally[0] += 1
         else:
             self.place_alone_logs(True)
             self.relist_stale()
             self.rejoin_alone_logs()
+            self.relist_tally[1] += 1
+            self.relist_tally[2] += self.stale_elements[None]
+
+    @ti.func
+    def stale_early(self):
+        """A relist is due: the logs that moved more than relist_along x skin/2 since they were listed
+        are relisted with the due ones (relisting early is always safe), so that fewer relists, each
+        paying the scan of every list once, serve the logs that would go stale one by one."""
+        early = (ti.static(self.params.relist_along) * 0.5 * self.skin) ** 2
+        for l in range(self.n_logs):
+            if self.stale[l] == 0 and self.retired[l] == 0 and self.moved_since_listed(l) > early:
+                self.stale[l] = ti.i8(1)
+                self.stale_elements[None] += self.count[l]
 
     @ti.func
     def clear_stale(self):
@@ -1002,6 +1023,12 @@ class LogSystem:
         r, v = state["centroid"], state["velocity"]
         orbital = self._log_mass_host * (r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0])
         return float(np.sum(orbital + self._log_inertia_host * state["omega"]))
+
+    def relist_counts(self) -> dict[str, int]:
+        """The serial loop's relists since the system was built: full ones, partial ones and the
+        elements the partial ones relisted (the parallel loop rebuilds every list and counts none)."""
+        full, partial, elements = (int(v) for v in self.relist_tally.to_numpy())
+        return {"full": full, "partial": partial, "partial_elements": elements}
 
     def contact_count(self) -> int:
         """Current contacts: element pairs counted once, element-obstacle contacts once each."""

@@ -115,10 +115,10 @@ def test_verlet_skin_changes_nothing_but_the_cost():
     np.testing.assert_array_equal(every_step.element_velocities(), listed.element_velocities())
 
 
-def carried_heap(partial_relist_max: float, skin: float | None = None) -> LogSystem:
+def carried_heap(partial_relist_max: float, skin: float | None = None, relist_along: float = 1.0) -> LogSystem:
     """40 logs carried at four speeds (0.3 to 3 m/s) into a heap against a pier: some logs relist
     every few steps, others seldom."""
-    params = DemParams(loop="serial", skin=skin, partial_relist_max=partial_relist_max)
+    params = DemParams(loop="serial", skin=skin, partial_relist_max=partial_relist_max, relist_along=relist_along)
     system = random_heap(40, seed=7, params=params, obstacles=straight_channel(8.0, n=9, circles=[[4.0, 4.0, 0.5]]))
     state = system.log_state()
     system.set_log_state(state["centroid"] + [0.0, 4.0], state["angle"], state["velocity"], state["omega"])
@@ -152,11 +152,13 @@ def pairs_within_listing_distance(system: LogSystem) -> tuple[set, set]:
     return {tuple(p) for p in within.tolist()}, {tuple(p) for p in edge.tolist()}
 
 
-def test_partial_relists_list_exactly_the_pairs_within_the_listing_distance():
-    """Relisting only the logs that moved skin/2 keeps the invariant that makes the lists complete:
-    a pair is listed (once, in its lower element's list) exactly when the positions its elements
-    were listed at lie within r_i + r_j + skin; a retired log's elements are in no list."""
-    system = carried_heap(1.0)
+@pytest.mark.parametrize("relist_along", [1.0, 0.5])
+def test_partial_relists_list_exactly_the_pairs_within_the_listing_distance(relist_along):
+    """Relisting only the logs that moved skin/2 (and, with relist_along < 1, those that moved
+    part of it) keeps the invariant that makes the lists complete: a pair is listed (once, in its
+    lower element's list) exactly when the positions its elements were listed at lie within
+    r_i + r_j + skin; a retired log's elements are in no list."""
+    system = carried_heap(1.0, relist_along=relist_along)
     for call in range(80):
         if call == 40:
             retire_a_touching_log(system)
@@ -167,17 +169,24 @@ def test_partial_relists_list_exactly_the_pairs_within_the_listing_distance():
 
 def test_relisting_the_moved_logs_alone_changes_nothing_but_the_cost():
     """Relisting only the logs that moved skin/2 (and the retired ones), in the heap above with a
-    log retired on the way, gives bitwise the state of rebuilding every list at every relist and of
-    a search at every step (skin 0)."""
-    def run(partial_relist_max, skin=None):
-        system = carried_heap(partial_relist_max, skin)
+    log retired on the way, gives bitwise the state of rebuilding every list at every relist, of
+    relisting with them the logs that moved a fifth or half of skin/2 (relist_along), and of a
+    search at every step (skin 0)."""
+    def run(partial_relist_max, skin=None, relist_along=1.0):
+        system = carried_heap(partial_relist_max, skin, relist_along)
         system.advance(300)
         retire_a_touching_log(system)
         system.advance(300)
         return system
     partial, full, every_step = run(1.0), run(0.0), run(1.0, skin=0.0)
+    along = [run(1.0, relist_along=f) for f in (0.5, 0.2)]
     assert partial.contact_count() > 10
-    for other in (full, every_step):
+    # relisting along: fewer relists
+    alone, batched = partial.relist_counts(), along[0].relist_counts()
+    assert batched["full"] + batched["partial"] < alone["full"] + alone["partial"]
+    every = every_step.relist_counts()
+    assert full.relist_counts()["partial"] == 0 and every["full"] + every["partial"] == 600   # skin 0: each step
+    for other in (full, every_step, *along):
         np.testing.assert_array_equal(partial.element_positions(), other.element_positions())
         np.testing.assert_array_equal(partial.element_velocities(), other.element_velocities())
         assert partial.contact_count() == other.contact_count()

@@ -55,5 +55,8 @@ def test_params_are_validated():
         DemParams(dt=-1.0)
     with pytest.raises(ValueError, match="bed_slip_speed"):
         DemParams(bed_slip_speed=1e-4)
+    for name in ("partial_relist_max", "relist_along"):
+        with pytest.raises(ValueError, match=rf"DemParams.{name} = 1.5 must be in \[0, 1\]"):
+            DemParams(**{name: 1.5})
     with pytest.raises(ValueError):
         LogShape(1.0, 0.2, root_wad_diameter=0.1)
