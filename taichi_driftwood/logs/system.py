@@ -164,8 +164,9 @@ class LogSystem:
         self.relist_now = ti.field(ti.i32, ())             # RELIST_STALE, RELIST_ALL: lists rebuilt in this step
         self.relist_next = ti.field(ti.i32, ())            # RELIST_STALE: a log moved skin/2 since listed
         self.stale_elements = ti.field(ti.i32, ())         # elements of the stale logs
-        self.relist_tally = ti.field(ti.i32, 3)            # serial loop: full relists, partial ones, and the
-        # elements the partial ones relisted, since the system was built (relist_counts)
+        # serial loop (cpu): full relists, partial ones, and the elements the partial ones relisted, since
+        # the system was built (relist_counts; 64-bit: a long run of 20000 elements relists 2^31 of them)
+        self.relist_tally = ti.field(ti.i64 if self.serial else ti.i32, 3)
         self.contact_overflow = ti.field(ti.i32, ())       # contacts beyond contact_capacity
         self.neighbour_overflow = ti.field(ti.i32, ())     # neighbours dropped for lack of capacity
 

@@ -182,8 +182,8 @@ def test_relisting_the_moved_logs_alone_changes_nothing_but_the_cost():
     along = [run(1.0, relist_along=f) for f in (0.5, 0.2)]
     assert partial.contact_count() > 10
     # relisting along: fewer relists
-    alone, batched = partial.relist_counts(), along[0].relist_counts()
-    assert batched["full"] + batched["partial"] < alone["full"] + alone["partial"]
+    one_by_one, batched = partial.relist_counts(), along[0].relist_counts()
+    assert batched["full"] + batched["partial"] < one_by_one["full"] + one_by_one["partial"]
     every = every_step.relist_counts()
     assert full.relist_counts()["partial"] == 0 and every["full"] + every["partial"] == 600   # skin 0: each step
     for other in (full, every_step, *along):
