@@ -459,8 +459,13 @@ class LogSystem:
         early = (ti.static(self.params.relist_along) * 0.5 * self.skin) ** 2
         for l in range(self.n_logs):
             if self.stale[l] == 0 and self.retired[l] == 0 and self.moved_since_listed(l) > early:
-                self.stale[l] = ti.i8(1)
-                self.stale_elements[None] += self.count[l]
+                self.mark_stale(l)
+
+    @ti.func
+    def mark_stale(self, l):
+        """Log l is relisted at the next relist: flagged, and its elements counted."""
+        self.stale[l] = ti.i8(1)
+        self.stale_elements[None] += self.count[l]
 
     @ti.func
     def clear_stale(self):
@@ -768,8 +773,7 @@ class LogSystem:
                     self.place_elements(l, R)
                 if self.moved_since_listed(l) > (0.5 * self.skin) ** 2:   # Verlet: a pair may now touch
                     self.relist_next[None] = RELIST_STALE                  # that was not listed
-                    self.stale[l] = ti.i8(1)
-                    self.stale_elements[None] += self.count[l]
+                    self.mark_stale(l)
 
     @ti.func
     def step(self, pair_once: ti.template()):
@@ -849,8 +853,7 @@ class LogSystem:
                         outside = False
                 if outside:
                     self.retired[l] = ti.i8(1)
-                    self.stale[l] = ti.i8(1)   # the partners' lists drop its elements at the next step
-                    self.stale_elements[None] += self.count[l]
+                    self.mark_stale(l)   # the partners' lists drop its elements at the next step
                     self.log_velocity[l] = ti.Vector([0.0, 0.0])
                     self.omega[l] = 0.0
                     for k in range(self.first[l], self.first[l] + self.count[l]):
