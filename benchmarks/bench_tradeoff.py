@@ -61,7 +61,7 @@ KNOB_SWEEP = {
     "grid.aspect": [1.25, 5.0],
     "flow.order": [1],
     "flow.courant": [0.3, 0.7],
-    "dem.dt": [2.5e-4, 1.0e-3, 1.5e-3],
+    "dem.dt": [2.5e-4, 7.5e-4, 1.0e-3],   # balanced's contacts are stable up to 1.05e-3 s
     "dem.substeps": [50, 100, 200],
     "contacts": [0.25, 4.0],
     "contacts_dt": [0.25],
