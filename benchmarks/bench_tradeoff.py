@@ -61,10 +61,10 @@ KNOB_SWEEP = {
     "grid.aspect": [1.25, 5.0],
     "flow.order": [1],
     "flow.courant": [0.3, 0.7],
-    "dem.dt": [2.5e-4, 7.5e-4, 1.0e-3],   # balanced's contacts are stable up to 1.05e-3 s
+    "dem.dt": [2.5e-4, 3.5e-4, 5.75e-4],   # balanced's contacts: a jam is stable up to 5.79e-4 s
     "dem.substeps": [50, 100, 200],
-    "contacts": [0.25, 4.0],
-    "contacts_dt": [0.25],
+    "contacts": [0.25, 0.5],   # stiffer at balanced's dt: above a jam's stable step (contacts_dt=4 matches it)
+    "contacts_dt": [0.25, 4.0],
     "logs.element_spacing": [0.5, 0.75],
     "runtime.precision": ["f32"],
 }

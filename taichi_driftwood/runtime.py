@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import numpy as np
 import taichi as ti
 
 ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}
 PRECISIONS = {"f32": ti.f32, "f64": ti.f64}
+NUMPY_REALS = {"f32": np.float32, "f64": np.float64}
 SERIAL_MAX_ITEMS = 4096  # loops over at most this many items run serialized on the cpu: see serial_loops
 
 _active: dict | None = None
@@ -40,6 +42,13 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None, 
 def active() -> dict | None:
     """The settings Taichi was initialised with, or None before :func:`init`."""
     return _active
+
+
+def real_array(values) -> np.ndarray:
+    """``values`` as a contiguous NumPy array of the real type the fields hold (f64 before :func:`init`).
+    Fields are filled from such arrays (``from_numpy``, the ndarray arguments of the loading kernels),
+    so that an f32 run narrows once here, not in an assignment Taichi warns about at every compile."""
+    return np.ascontiguousarray(values, dtype=NUMPY_REALS[(_active or {}).get("precision", "f64")])
 
 
 def serial_loops(items: int) -> bool:

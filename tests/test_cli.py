@@ -18,8 +18,9 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENE = "straight_uniform"
 
 
-def cli(*args, **kwargs):
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+def cli(*args, extra_env=None, **kwargs):
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+           **(extra_env or {})}
     return subprocess.run([sys.executable, "-m", "taichi_driftwood", *args], capture_output=True, text=True, env=env,
                           timeout=300, **kwargs)
 
@@ -57,6 +58,23 @@ def test_bad_scene_gives_one_line_and_exit_code_2(tmp_path):
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == ['error: grid.widht = 50.0: unknown key; did you mean "width"?']
     assert not list(tmp_path.glob("*.h5"))
+
+
+def test_an_f32_run_of_a_log_scene_compiles_without_narrowing_warnings(tmp_path):
+    """``--precision f32`` on the bend with a few logs: every real field is filled from arrays of the
+    field's type, so no kernel (ours, or Taichi's own copy kernels) narrows f64 to f32 and Taichi
+    prints no "may lose precision" warning. An empty offline cache makes every kernel compile."""
+    text = find_scene("bend").read_text()
+    for old, new in (("count = 100", "count = 4"), ("start = 60.0", "start = 1.0"), ("duration = 300.0", "duration = 2.0")):
+        assert old in text
+        text = text.replace(old, new)
+    (tmp_path / "few_logs.toml").write_text(text)
+    done = cli("run", str(tmp_path / "few_logs.toml"), "--precision", "f32", "--preset", "fast", "--threads", "1",
+               "--out", str(tmp_path / "out"), "--quiet", extra_env={"TI_OFFLINE_CACHE_FILE_PATH": str(tmp_path / "cache")})
+    assert done.returncode == 0, done.stderr
+    assert "may lose precision" not in done.stderr, done.stderr[:2000]
+    with h5py.File(tmp_path / "out" / "bend.h5", "r") as f:   # named after scene.name
+        assert f.attrs["precision"] == "f32" and f["run_status"][0] == STATUS["finished"]
 
 
 def test_check_and_unknown_scene():

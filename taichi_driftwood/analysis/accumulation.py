@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..logs.neighbours import HALF_STENCIL
+from ..logs.neighbours import HALF_STENCIL, buckets_host, cells_host, table_size_for
 
 NOT_CAUGHT = -1
 
@@ -117,34 +117,36 @@ class AccumulationTracker:
 
 
 def _touching_logs(xy, rad, owner, gap) -> dict[int, set[int]]:
-    """Pairs of different logs whose elements touch (surface gap below ``gap``): elements binned in
-    cells of the largest contact distance and sorted by cell, each pair of neighbouring cells visited
-    once, all in NumPy (linear in the number of elements)."""
-    reach = 2.0 * float(rad.max()) + gap
-    cells = np.floor(xy / reach).astype(np.int64)
-    cells -= cells.min(axis=0) - 1          # every cell and its neighbours >= 0
-    stride = int(cells[:, 1].max()) + 2
-    key = cells[:, 0] * stride + cells[:, 1]
-    order = np.argsort(key, kind="stable")
-    sorted_key = key[order]
+    """Pairs of different logs whose elements touch (surface gap below ``gap``), all in NumPy and
+    linear in the number of elements: the elements are hashed by their cell, of the largest contact
+    distance, into the DEM's host buckets (a bucket may hold several cells), and each element meets
+    the elements of the buckets of its own cell and of the four cells of the half stencil. Elements
+    of cells that are not neighbours are farther apart than a cell: the gap test drops them, and a
+    pair met twice through a shared bucket counts once."""
+    cells = cells_host(xy, 2.0 * float(rad.max()) + gap)
+    mask = table_size_for(len(xy)) - 1
+    bucket = buckets_host(cells, mask)
+    order = np.argsort(bucket, kind="stable")
+    in_bucket = np.bincount(bucket, minlength=mask + 1)
+    first = np.cumsum(in_bucket) - in_bucket
     pairs_a, pairs_b = [], []
     for dx, dy in HALF_STENCIL:
-        target = key + dx * stride + dy
-        lo = np.searchsorted(sorted_key, target, side="left")
-        hi = np.searchsorted(sorted_key, target, side="right")
-        counts = hi - lo
-        a = np.repeat(np.arange(len(key)), counts)
-        b = order[np.repeat(lo - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())]
+        target = buckets_host(cells + (dx, dy), mask)
+        counts = in_bucket[target]
+        a = np.repeat(np.arange(len(xy)), counts)
+        b = order[np.repeat(first[target] - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())]
         if (dx, dy) == (0, 0):
-            keep = a < b                     # the same cell: each pair once
+            keep = a < b                     # the same bucket: each pair once
             a, b = a[keep], b[keep]
         pairs_a.append(a)
         pairs_b.append(b)
     a, b = np.concatenate(pairs_a), np.concatenate(pairs_b)
     touching = (owner[a] != owner[b]) & (np.hypot(*(xy[a] - xy[b]).T) - rad[a] - rad[b] < gap)
-    logs = np.unique(np.stack([owner[a][touching], owner[b][touching]], axis=1), axis=0)
+    la, lb = owner[a][touching].astype(np.int64), owner[b][touching].astype(np.int64)
+    n_logs = int(owner.max()) + 1
+    codes = np.unique(np.minimum(la, lb) * n_logs + np.maximum(la, lb))
     pairs: dict[int, set[int]] = {}
-    for la, lb in logs.tolist():
-        pairs.setdefault(la, set()).add(lb)
-        pairs.setdefault(lb, set()).add(la)
+    for low, high in zip(*(v.tolist() for v in np.divmod(codes, n_logs))):
+        pairs.setdefault(low, set()).add(high)
+        pairs.setdefault(high, set()).add(low)
     return pairs

@@ -140,19 +140,22 @@ def _check_release_placement(scene, grid) -> None:
 
 
 def _check_dem_step(scene) -> None:
-    """dem.dt within the stable bound of the contact law for the lightest element (logs/params.py)."""
+    """dem.dt within the bed friction's stable bound and the contact law's for a jam's stiffest mode, a
+    stack of logs side by side, of the lightest element (logs/params.py: above it the bend's jam was
+    measured not to form; docs/logs.md, Time step)."""
     import dataclasses
 
     from ..build_logs import dem_params, log_shapes
-    from ..logs.params import DemParams, stable_dt
+    from ..logs.params import STACK_CONTACTS, DemParams, stable_dt
     friction = DemParams.bed_slip_speed / (DemParams.mu_bed * DemParams.g)  # the bed friction's own bound
-    if scene.dem.dt > friction:
+    params = dem_params(dataclasses.replace(scene, dem=dataclasses.replace(scene.dem, dt=min(scene.dem.dt, friction))))
+    bound = stable_dt(params, list(set(log_shapes(scene))), contacts=STACK_CONTACTS)
+    if scene.dem.dt > friction and friction < bound:   # the error names the bound that binds
         raise SceneError("dem.dt", scene.dem.dt, f"above the stable step {friction:.3g} s of the bed friction "
                                                  f"(regularised below {DemParams.bed_slip_speed:g} m/s); allowed "
                                                  f"dem.dt <= {friction:.3g} s")
-    params = dem_params(dataclasses.replace(scene, dem=dataclasses.replace(scene.dem, dt=min(scene.dem.dt, friction))))
-    bound = stable_dt(params, list(set(log_shapes(scene))))
     if scene.dem.dt > bound:
-        raise SceneError("dem.dt", scene.dem.dt, f"above the stable step {bound:.3g} s of the contact law (dem.k_n, "
-                                                 f"k_s, eta_n, eta_s and the lightest element); allowed dem.dt <= "
-                                                 f"{bound:.3g} s, or softer contacts")
+        raise SceneError("dem.dt", scene.dem.dt, f"above the stable step {bound:.3g} s of the contact law in a jam "
+                                                 f"(logs stacked side by side; dem.k_n, k_s, eta_n, eta_s and the "
+                                                 f"lightest element); allowed dem.dt <= {bound:.3g} s, or softer "
+                                                 f"contacts")

@@ -86,14 +86,16 @@ PRESET_DOCS: dict[str, str] = {
         "stiffer than the paper's (dashpots x 2: the same restitution): with the paper's springs the "
         "jams press elements 0.57 d (bend) and 1.14 d (forest: through a trunk) into what holds them, "
         "4 times stiffer 0.23 d and 0.54 d, at the same cost and the same accumulation ratio on the "
-        "bend (0.85; 200 s runs, docs/performance.md); 5e-4 s is 0.48 of their stable bound 1.05e-3 s."),
+        "bend (0.85; 200 s runs, docs/performance.md); 5e-4 s is 0.48 of their two-body stable bound "
+        "1.05e-3 s and 0.86 of a jam's, 5.8e-4 s (logs stacked side by side; the scene check's bound)."),
     "fast": (
         "Screening runs. 12 cells across (10.4 m x 4.2 m on the bend: each of the four piers still "
         "in a cell of its own), second order kept because the flow is a small part of a coupled "
         "run's cost (the DEM's thousands of steps per simulated second dominate) and first order "
         "smears the dam-up; contacts twice as stiff as the paper's (overlaps half the paper's, below "
-        "one diameter in the forest jam) with a DEM step of 7e-4 s, 0.47 of their stable bound "
-        "1.49e-3 s and below the bed-friction limit 1.7e-3 s; the flow step capped at 300 DEM steps "
+        "one diameter in the forest jam) with a DEM step of 7e-4 s, 0.47 of their two-body stable bound "
+        "1.49e-3 s, 0.85 of a jam's 8.2e-4 s, and below the bed-friction limit 1.7e-3 s; the flow step "
+        "capped at 300 DEM steps "
         "(about balanced's exchange interval). f64: on the cpu f32 gained nothing measurable in the "
         "DEM (docs/performance.md) and 500 m coordinates in f32 resolve 3e-5 m, 1 % of a step's "
         "displacement."),
@@ -107,7 +109,7 @@ PRESET_DOCS: dict[str, str] = {
         "paper. 50 cells across and aspect 2.5 (2.5 m x 1 m on the bend: 4 times balanced's cells), "
         "Courant 0.3; contacts 10 times the paper's (dashpots x sqrt(10)), nearer the rigid logs the "
         "model stands for (overlaps 0.26 d in the forest jam), with a DEM step of 1.5e-4 s, 0.23 of "
-        "their stable bound 6.6e-4 s. The element spacing stays at one diameter: every element "
+        "their two-body stable bound 6.6e-4 s (0.41 of a jam's). The element spacing stays at one diameter: every element "
         "carries a whole sphere's mass, drag and buoyancy, so a spacing of d/2 is not a finer version "
         "of the same log but a log twice as heavy that takes twice the momentum from the water "
         "(benchmarks/bench_tradeoff.py measures it as a knob)."),

@@ -20,6 +20,7 @@ result is also reproducible bit for bit.
 import numpy as np
 import taichi as ti
 
+from .. import runtime
 from ..state import field_arrays, load_field_arrays
 from .locate import BEYOND_END, ElementLocator
 
@@ -39,7 +40,7 @@ class FlowLogCoupler:
         self.dem_time = start_time  # the logs' own clock: DEM steps taken x dt_dem after the release [s]
         self.area_cell = ti.field(float, shape=grid.shape)  # [m2]
         self.locator = ElementLocator(grid, logs.n_elements)  # allocated in the same SNode tree
-        self.area_cell.from_numpy(grid.area_cell)
+        self.area_cell.from_numpy(runtime.real_array(grid.area_cell))
         self.locator.seed(logs.element_positions())
         self.substeps_last = 0
         self.lost_elements = 0  # beyond a bank at the last sampling (0 unless a log escaped the channel)

@@ -55,8 +55,8 @@ class ElementLocator:
         self.weight = ti.Vector.field(4, float, shape=self.n)  # bilinear weights of stencil cells 00,10,01,11
         self.lost = ti.field(ti.i32, shape=())  # elements found beyond a bank in the last call
         self.past_end = ti.field(ti.i32, shape=())  # elements found beyond the inlet or outlet section
-        self.x_node.from_numpy(grid.x_node)
-        self.y_node.from_numpy(grid.y_node)
+        self.x_node.from_numpy(runtime.real_array(grid.x_node))
+        self.y_node.from_numpy(runtime.real_array(grid.y_node))
 
     def seed(self, positions: np.ndarray) -> None:
         """Start every walk from the cell whose centre is nearest (host search, once)."""

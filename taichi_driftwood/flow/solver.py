@@ -146,7 +146,7 @@ class FlowSolver:
         self.step_diag = ti.field(float, DIAG_SIZE)
         self.max_rate = ti.field(float, ())
         for field, array in self._pending:
-            field.from_numpy(array)
+            field.from_numpy(runtime.real_array(array))
         del self._pending
 
     def _new(self, array: np.ndarray):
@@ -168,9 +168,9 @@ class FlowSolver:
         h, hu, hv = (_cell_array(a, shape, name) for a, name in ((h, "h"), (hu, "hu"), (hv, "hv")))
         if np.any(h < 0):
             raise ValueError("h: depths must be >= 0 m")
-        self.h.from_numpy(h)
-        self.hu.from_numpy(hu)
-        self.hv.from_numpy(hv)
+        self.h.from_numpy(runtime.real_array(h))
+        self.hu.from_numpy(runtime.real_array(hu))
+        self.hv.from_numpy(runtime.real_array(hv))
         if time is not None:
             self.time = float(time)
         self.ledger = VolumeLedger()
@@ -290,7 +290,7 @@ class FlowSolver:
     # ================================================================================ Taichi kernels
 
     @ti.kernel
-    def _stage(self, dt: float, flux_weight: float, discharge: ti.types.vector(4, ti.f64), first: ti.i32,
+    def _stage(self, dt: float, flux_weight: float, discharge: ti.types.vector(4, float), first: ti.i32,
                last: ti.i32) -> ti.types.vector(DIAG_SIZE, ti.f64):
         """One stage: boundary sections and ghosts, xi- and eta-face fluxes (Eqs. 11-13), cell update
         with sources. ``first``: the stage starts the step; ``last``: it ends it (sources applied).
@@ -329,7 +329,7 @@ class FlowSolver:
         return ti.Vector([self.step_diag[d] for d in ti.static(range(DIAG_SIZE))])
 
     @ti.kernel
-    def _measure_max_rate(self, discharge: ti.types.vector(4, ti.f64)) -> ti.f64:
+    def _measure_max_rate(self, discharge: ti.types.vector(4, float)) -> ti.f64:
         """Largest signal rate [1/s] over the cells and boundary ghosts (for stable_dt)."""
         ti.loop_config(serialize=True)
         for _ in range(1):

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import taichi as ti
 
+from .. import runtime
 from .neighbours import bucket_of, buckets_host, cells_host, cell_of, table_size_for
 
 CIRCLE_COLUMNS = 3      # x, y, radius [m]
@@ -242,8 +243,8 @@ class ObstacleField:
             rect = obstacles.rectangles
             axis = np.stack([np.cos(rect[:, 4]), np.sin(rect[:, 4])], axis=1)
             segments = np.hstack([a, b, normals, owns[:, None]])
-            self._load(_padded(segments, ns), _padded(obstacles.circles, nc),
-                       _padded(np.hstack([rect[:, 0:4], axis]), nr), starts, ids)
+            self._load(runtime.real_array(_padded(segments, ns)), runtime.real_array(_padded(obstacles.circles, nc)),
+                       runtime.real_array(_padded(np.hstack([rect[:, 0:4], axis]), nr)), starts, ids)
 
     @ti.kernel
     def _load(self, segments: ti.types.ndarray(), circles: ti.types.ndarray(), rectangles: ti.types.ndarray(),

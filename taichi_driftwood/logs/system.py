@@ -96,9 +96,11 @@ class LogSystem:
         self.hash = CellHash(self.n_elements, self.cell_size, capacity)
         self._log_mass_host = np.array([ref.mass for ref in logs])
         self._log_inertia_host = np.array([ref.inertia for ref in logs])
-        self._load_constants(self._element_table(shapes, logs),
-                             np.stack([np.concatenate([[0], np.cumsum(counts)[:-1]]), counts,
-                                       self._log_mass_host, self._log_inertia_host], axis=1))
+        # the integer columns (log of each element; first element and count of each log) stay exact in
+        # f32 up to 2^24 elements
+        first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        self._load_constants(runtime.real_array(self._element_table(shapes, logs)), runtime.real_array(
+            np.stack([first, counts, self._log_mass_host, self._log_inertia_host], axis=1)))
         self.steps = 0
         self.set_log_state(centroids, angles, np.zeros((self.n_logs, 2)) if velocities is None else velocities,
                            np.zeros(self.n_logs) if omegas is None else omegas)
@@ -975,8 +977,8 @@ class LogSystem:
         """Set every log's state (arrays (n,2), (n,), (n,2), (n,)); contact springs are forgotten."""
         n = self.n_logs
         state = np.hstack([np.reshape(centroid, (n, 2)), np.reshape(angle, (n, 1)),
-                           np.reshape(velocity, (n, 2)), np.reshape(omega, (n, 1))]).astype(np.float64)
-        self._write_log_state(state)
+                           np.reshape(velocity, (n, 2)), np.reshape(omega, (n, 1))])
+        self._write_log_state(runtime.real_array(state))
 
     def log_state(self) -> dict[str, np.ndarray]:
         """The state of every log: centroid (n,2) [m], angle (n,) [rad], velocity (n,2) [m/s],
@@ -1009,7 +1011,7 @@ class LogSystem:
         n = self.n_elements
         v = np.broadcast_to(np.asarray(velocity, dtype=np.float64), (n, 2)).copy()
         h = np.broadcast_to(np.asarray(DEEP_WATER if depth is None else depth, dtype=np.float64), (n,)).copy()
-        self._write_flow(v, h)
+        self._write_flow(runtime.real_array(v), runtime.real_array(h))
 
     def kinetic_energy(self) -> float:
         """Translational plus rotational kinetic energy of all logs, with added mass [J]."""

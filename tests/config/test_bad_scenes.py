@@ -118,10 +118,11 @@ CASES = [
     ("negative checkpoint interval", put(base(), "output.checkpoint_interval", -60.0),
      ["output.checkpoint_interval = -60.0: out of range"]),
     ("missing run section", put(base(), "run", None), ["run: required key missing"]),
-    ("dem step beyond the bed friction's bound", put(with_logs(base()), "dem", {"dt": 0.005}),
+    ("dem step beyond the bed friction's bound", put(with_logs(base()), "dem",   # springs soft enough not to bind
+                                                     {"dt": 0.005, "k_n": 5e4, "k_s": 1.5e4, "eta_n": 200.0, "eta_s": 60.0}),
      ["dem.dt = 0.005: above the stable step 0.0017 s of the bed friction", "allowed dem.dt <= 0.0017 s"]),
     ("dem step beyond the contact law's bound", put(with_logs(base()), "dem", {"dt": 0.0015, "k_n": 5e6}),
-     ["dem.dt = 0.0015: above the stable step 0.000894 s of the contact law", "allowed dem.dt <= 0.000894 s"]),
+     ["dem.dt = 0.0015: above the stable step 0.000524 s of the contact law in a jam", "allowed dem.dt <= 0.000524 s"]),
     ("log that cannot lie wholly in the channel",
      put(put(with_logs(base(), s_end=60.0), "logs.count", 1), "logs.lengths", [300.0]),
      ["logs.release: could not place log 1 of 1 (300 m) clear of the others and wholly in the channel"]),

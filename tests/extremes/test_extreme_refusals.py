@@ -10,7 +10,7 @@ import pytest
 from taichi_driftwood.config import Scene, SceneError
 from taichi_driftwood.config.presets import PAPER_CONTACTS, stiffer_contacts
 from taichi_driftwood.logs import DemParams, LogShape
-from taichi_driftwood.logs.params import stable_dt
+from taichi_driftwood.logs.params import STACK_CONTACTS, stable_dt
 
 from extreme_cases import uniform_channel
 
@@ -39,10 +39,12 @@ def _numbers(text):
 
 # ---- wood density ------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("density", [300.0, 1200.0])
-def test_wood_from_300_to_1200_kg_m3_is_accepted(density):
+@pytest.mark.parametrize("density, dem", [(300.0, {"dt": 3.5e-4}), (1200.0, None)])
+def test_wood_from_300_to_1200_kg_m3_is_accepted(density, dem):
+    """Light wood makes light elements: with balanced's contacts its jam takes at most 3.7e-4 s
+    (balanced's own 5e-4 s is refused, naming that bound)."""
     scene = Scene.from_dict(_scene({"count": 1, "lengths": [2.0], "density": density,
-                                    "release": {"s_start": 10.0, "s_end": 20.0}}))
+                                    "release": {"s_start": 10.0, "s_end": 20.0}}, dem))
     assert scene.logs.density == density
 
 
@@ -85,14 +87,18 @@ def test_logs_that_cannot_be_placed_are_refused_up_front():
 SHAPE = LogShape(2.0, 0.2)
 DT_CASES = {  # id: the whole [dem] contact law and step (no preset value left in play)
     "dt_0.01_paper_contacts": dict(PAPER_CONTACTS, dt=0.01),  # above the bed friction's 1.7e-3 s too
-    "100x_stiffer_at_paper_dt": dict(PAPER_CONTACTS, k_n=5e7, k_s=1.5e7, dt=5e-4),  # bound 4.3e-4 s
+    "100x_stiffer_at_paper_dt": dict(PAPER_CONTACTS, k_n=5e7, k_s=1.5e7, dt=5e-4),  # bound 2.9e-4 s in a jam
+    # balanced's contacts at 0.71 of the two-body bound, 1.29 of a jam's: on the bend, accumulation
+    # ratio 0.78 against 0.88 (session 11 sweep, docs/performance.md); refused since
+    "stable_for_two_elements_not_in_a_jam": dict(stiffer_contacts(4.0), dt=7.5e-4),
 }
 
 
 def _bounds(dem):
-    """(stable bound of the contact law, the smaller of it and the bed-friction bound) [s]."""
+    """(stable bound of the contact law in a jam's stack of logs, the smaller of it and the
+    bed-friction bound) [s]."""
     p = DemParams(**{**dem, "dt": 1e-6})
-    contact = stable_dt(p, [SHAPE])
+    contact = stable_dt(p, [SHAPE], contacts=STACK_CONTACTS)
     return contact, min(contact, p.bed_slip_speed / (p.mu_bed * p.g))
 
 
@@ -116,4 +122,4 @@ def test_ten_times_stiffer_contacts_with_the_matched_step_are_accepted():
                                    dem))
     assert (scene.dem.k_n, scene.dem.k_s, scene.dem.dt) == (5e6, 1.5e6, dem["dt"])
     contact, overall = _bounds(dem)
-    assert dem["dt"] < overall  # 1.6e-4 s against a bound of 6.6e-4 s
+    assert dem["dt"] < overall  # 1.6e-4 s against a bound of 3.7e-4 s in a jam (6.6e-4 s for two elements)
