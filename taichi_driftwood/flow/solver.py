@@ -290,7 +290,7 @@ class FlowSolver:
     # ================================================================================ Taichi kernels
 
     @ti.kernel
-    def _stage(self, dt: float, flux_weight: float, discharge: ti.types.vector(4, float), first: ti.i32,
+    def _stage(self, dt: float, flux_weight: float, discharge: ti.types.vector(4, ti.f64), first: ti.i32,
                last: ti.i32) -> ti.types.vector(DIAG_SIZE, ti.f64):
         """One stage: boundary sections and ghosts, xi- and eta-face fluxes (Eqs. 11-13), cell update
         with sources. ``first``: the stage starts the step; ``last``: it ends it (sources applied).
@@ -329,7 +329,7 @@ class FlowSolver:
         return ti.Vector([self.step_diag[d] for d in ti.static(range(DIAG_SIZE))])
 
     @ti.kernel
-    def _measure_max_rate(self, discharge: ti.types.vector(4, float)) -> ti.f64:
+    def _measure_max_rate(self, discharge: ti.types.vector(4, ti.f64)) -> ti.f64:
         """Largest signal rate [1/s] over the cells and boundary ghosts (for stable_dt)."""
         ti.loop_config(serialize=True)
         for _ in range(1):
@@ -668,7 +668,7 @@ class FlowSolver:
                 for k in range(ti.static(self.faces_per_side[side])):
                     length, normal, ic, jc = self._boundary_face(side, k)
                     total += length * conveyance(self.h[ic, jc], self.manning[ic, jc], self.params.h_dry)
-                self.side_value[side] = discharge[side] / total
+                self.side_value[side] = ti.cast(discharge[side], float) / total   # in the real type: f32 narrows here
             elif ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):
                 self.side_value[side] = self._normal_depth_level(side)
 
