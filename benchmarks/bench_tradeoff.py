@@ -2,6 +2,7 @@
 time around ``balanced``, over several release seeds; errors relative to the ``fine`` preset.
 
     PYTHONPATH=. python benchmarks/bench_tradeoff.py --out out/tradeoff            # everything (hours)
+    PYTHONPATH=. python benchmarks/bench_tradeoff.py --duration 180 --jobs 2 --threads 1   # 91 runs, 38 min here
     PYTHONPATH=. python benchmarks/bench_tradeoff.py --knobs none --seeds 1 2 3     # the presets only
     PYTHONPATH=. python benchmarks/bench_tradeoff.py --presets fine --knobs dem.dt flow.courant=0.3,0.6
     PYTHONPATH=. python benchmarks/bench_tradeoff.py --duration 8 --release 4 --count 6 --seeds 1 \\

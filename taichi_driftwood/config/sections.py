@@ -348,7 +348,9 @@ class LogsConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class DemConfig:
-    dt: float = key(5e-4, doc="DEM time step (the paper's 5e-4 s)", unit="s", gt=0, le=0.1)
+    dt: float = key(5e-4, doc="DEM time step (the paper's 5e-4 s); the scene check also refuses one above the "
+                              "stable step of a jam for the contacts and the lightest element (docs/logs.md, Time step)",
+                    unit="s", gt=0, le=0.1)
     k_n: float = key(5.0e5, doc="normal contact spring stiffness (Eq. 4)", unit="N/m", gt=0, le=1e12)
     k_s: float = key(1.5e5, doc="tangential contact spring stiffness", unit="N/m", ge=0, le=1e12)
     eta_n: float = key(2.0e3, doc="normal dashpot coefficient", unit="N s/m", ge=0, le=1e12)
