@@ -142,7 +142,7 @@ def _check_release_placement(scene, grid) -> None:
 def _check_dem_step(scene) -> None:
     """dem.dt within the bed friction's stable bound and the contact law's for a jam's stiffest mode, a
     stack of logs side by side, of the lightest element (logs/params.py: above it the bend's jam was
-    measured not to form; docs/logs.md, Time step)."""
+    measured to jitter and not come to rest; docs/logs.md, Time step)."""
     import dataclasses
 
     from ..build_logs import dem_params, log_shapes

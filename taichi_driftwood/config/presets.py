@@ -95,8 +95,7 @@ PRESET_DOCS: dict[str, str] = {
         "smears the dam-up; contacts twice as stiff as the paper's (overlaps half the paper's, below "
         "one diameter in the forest jam) with a DEM step of 7e-4 s, 0.47 of their two-body stable bound "
         "1.49e-3 s, 0.85 of a jam's 8.2e-4 s, and below the bed-friction limit 1.7e-3 s; the flow step "
-        "capped at 300 DEM steps "
-        "(about balanced's exchange interval). f64: on the cpu f32 gained nothing measurable in the "
+        "capped at 300 DEM steps (about balanced's exchange interval). f64: on the cpu f32 gained nothing measurable in the "
         "DEM (docs/performance.md) and 500 m coordinates in f32 resolve 3e-5 m, 1 % of a step's "
         "displacement."),
     "paper": (
@@ -109,8 +108,8 @@ PRESET_DOCS: dict[str, str] = {
         "paper. 50 cells across and aspect 2.5 (2.5 m x 1 m on the bend: 4 times balanced's cells), "
         "Courant 0.3; contacts 10 times the paper's (dashpots x sqrt(10)), nearer the rigid logs the "
         "model stands for (overlaps 0.26 d in the forest jam), with a DEM step of 1.5e-4 s, 0.23 of "
-        "their two-body stable bound 6.6e-4 s (0.41 of a jam's). The element spacing stays at one diameter: every element "
-        "carries a whole sphere's mass, drag and buoyancy, so a spacing of d/2 is not a finer version "
+        "their two-body stable bound 6.6e-4 s (0.41 of a jam's). The element spacing stays at one "
+        "diameter: every element carries a whole sphere's mass, drag and buoyancy, so a spacing of d/2 is not a finer version "
         "of the same log but a log twice as heavy that takes twice the momentum from the water "
         "(benchmarks/bench_tradeoff.py measures it as a knob)."),
 }
