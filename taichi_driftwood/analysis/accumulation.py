@@ -131,7 +131,7 @@ def _touching_logs(xy, rad, owner, gap) -> dict[int, set[int]]:
     first = np.cumsum(in_bucket) - in_bucket
     pairs_a, pairs_b = [], []
     for dx, dy in HALF_STENCIL:
-        target = buckets_host(cells + (dx, dy), mask)
+        target = bucket if (dx, dy) == (0, 0) else buckets_host(cells + (dx, dy), mask)
         counts = in_bucket[target]
         a = np.repeat(np.arange(len(xy)), counts)
         b = order[np.repeat(first[target] - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())]

@@ -1009,9 +1009,9 @@ class LogSystem:
         """Prescribe the flow at the elements: velocity (n_elements, 2) or (2,) [m/s], depth
         (n_elements,) or scalar [m] (default: deep water). The coupling writes the fields itself."""
         n = self.n_elements
-        v = np.broadcast_to(np.asarray(velocity, dtype=np.float64), (n, 2)).copy()
-        h = np.broadcast_to(np.asarray(DEEP_WATER if depth is None else depth, dtype=np.float64), (n,)).copy()
-        self._write_flow(runtime.real_array(v), runtime.real_array(h))
+        v = runtime.real_array(np.broadcast_to(velocity, (n, 2)))   # contiguous copies in the fields' type
+        h = runtime.real_array(np.broadcast_to(DEEP_WATER if depth is None else depth, (n,)))
+        self._write_flow(v, h)
 
     def kinetic_energy(self) -> float:
         """Translational plus rotational kinetic energy of all logs, with added mass [J]."""
