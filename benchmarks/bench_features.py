@@ -33,8 +33,7 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from machine import machine_line  # noqa: E402
+from machine import machine_line
 
 PIERS = [{"shape": "rectangle", "s": 300.0, "eta": eta, "length": 4.0, "width": 1.0} for eta in (0.2, 0.4, 0.6, 0.8)]
 FOREST = [{"s_start": 150.0, "s_end": 250.0, "eta_from": 0.7, "eta_to": 1.0, "diameter": 0.3, "spacing": 3.0}]

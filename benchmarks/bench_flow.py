@@ -30,12 +30,10 @@ import json
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from machine import machine_line  # noqa: E402
+from machine import machine_line
 
 # Real values read and written per cell (faces: per face, about one per cell per direction) by each
 # loop of one stage of FlowSolver._stage, state + geometry, each field once (see the module doc):

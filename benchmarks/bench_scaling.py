@@ -34,8 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from machine import describe, machine_line  # noqa: E402
+from machine import describe, machine_line
 
 WIDTH = 50.0  # [m]
 LOG_LENGTHS = (8.0, 10.0, 12.0)  # [m]

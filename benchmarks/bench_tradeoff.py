@@ -51,92 +51,12 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from machine import describe, machine_line  # noqa: E402
+from machine import describe, machine_line
 
-PRESET_ORDER = ("fast", "balanced", "paper", "fine")
-REFERENCE = "fine"
-# One knob at a time around balanced (grid.nj keeps balanced's aspect, so it refines both directions).
-KNOB_SWEEP = {
-    "grid.nj": [12, 18, 35, 50],
-    "grid.aspect": [1.25, 5.0],
-    "flow.order": [1],
-    "flow.courant": [0.3, 0.7],
-    "dem.dt": [2.5e-4, 3.5e-4, 5.75e-4],   # balanced's contacts: a jam is stable up to 5.79e-4 s
-    "dem.substeps": [50, 100, 200],
-    "contacts": [0.25, 0.5],   # stiffer at balanced's dt: above a jam's stable step (contacts_dt=4 matches it)
-    "contacts_dt": [0.25, 4.0],
-    "logs.element_spacing": [0.5, 0.75],
-    "runtime.precision": ["f32"],
-}
+from taichi_driftwood.validation.tradeoff import PRESET_ORDER, REFERENCE, bend_raw, config_raw, parse_knobs
+
 WARM_SIM_S = 2.0  # simulated seconds after the start and after the release left out of the rates (compile)
 WET_DEPTH = 0.01  # [m] cells counted in the dam-up
-
-
-# ---------------------------------------------------------------------------------------------- configs
-
-def bend_raw() -> dict:
-    from taichi_driftwood.config import find_scene
-    from taichi_driftwood.config.scene import tomllib
-    return tomllib.loads(find_scene("bend").read_text())
-
-
-def _parse_value(text: str):
-    for cast in (int, float):
-        try:
-            return cast(text)
-        except ValueError:
-            pass
-    return text
-
-
-def parse_knobs(items: list[str]) -> list[tuple[str, object]]:
-    if items == ["none"]:
-        return []
-    names = items or list(KNOB_SWEEP)
-    out = []
-    for item in names:
-        name, _, values = item.partition("=")
-        if name not in KNOB_SWEEP:
-            raise SystemExit(f"--knobs {name}: unknown knob; allowed: {', '.join(KNOB_SWEEP)}")
-        out += [(name, v) for v in ([_parse_value(v) for v in values.split(",")] if values else KNOB_SWEEP[name])]
-    return out
-
-
-def knob_changes(name: str, value, raw: dict) -> dict:
-    """The raw-scene sections that set knob ``name`` to ``value`` on top of balanced."""
-    from taichi_driftwood.config.presets import PRESETS
-    balanced = PRESETS["balanced"]
-    if name == "logs.element_spacing":
-        return {"logs": {"element_spacing": float(value) * raw["logs"].get("diameter", 0.2)}}
-    if name in ("contacts", "contacts_dt"):
-        f = float(value)
-        dem = balanced["dem"]
-        changes = {"k_n": dem["k_n"] * f, "k_s": dem["k_s"] * f, "eta_n": dem["eta_n"] * math.sqrt(f),
-                   "eta_s": dem["eta_s"] * math.sqrt(f)}
-        if name == "contacts_dt":
-            changes["dt"] = dem["dt"] / math.sqrt(f)
-        return {"dem": changes}
-    section, key = name.split(".")
-    return {section: {key: value}}
-
-
-def config_raw(base: dict, preset: str, knob: tuple[str, object] | None, args, seed: int) -> dict:
-    import copy
-    raw = copy.deepcopy(base)
-    raw["numerics"] = {"preset": preset}
-    if knob is not None:
-        for section, values in knob_changes(*knob, raw).items():
-            raw[section] = {**raw.get(section, {}), **values}
-    raw["run"] = {**raw.get("run", {}), "duration": float(args.duration)}
-    release = {**raw["logs"]["release"], "seed": int(seed)}
-    if args.release is not None:
-        release["start"] = float(args.release)
-    raw["logs"] = {**raw["logs"], "release": release}
-    if args.count is not None:
-        raw["logs"]["count"] = int(args.count)
-    raw.pop("output", None)  # no writers: the intervals only matter to add_output
-    return raw
 
 
 def label_of(preset: str, knob) -> str:
@@ -402,15 +322,19 @@ def main(argv=None) -> int:
     print(machine_line(args.arch, "per config (f64 unless runtime.precision)", threads), flush=True)
 
     from taichi_driftwood.config import Scene
+    try:
+        knobs = parse_knobs(args.knobs)
+    except ValueError as err:
+        raise SystemExit(f"--knobs: {err}") from None
     base = bend_raw()
     presets = list(args.presets)
     if REFERENCE not in presets:
         presets.append(REFERENCE)  # the errors need it
-    wanted = [(pr, None) for pr in PRESET_ORDER if pr in presets] + [("balanced", k) for k in parse_knobs(args.knobs)]
+    wanted = [(pr, None) for pr in PRESET_ORDER if pr in presets] + [("balanced", k) for k in knobs]
     configs, specs, flow_seen = [], [], set()
     for preset, knob in wanted:
         label = label_of(preset, knob)
-        raw = config_raw(base, preset, knob, args, args.seeds[0])
+        raw = config_raw(base, preset, knob, args.seeds[0], args.duration, args.release, args.count)
         scene = Scene.from_dict(raw)  # refuse a bad config before anything runs
         key = flow_key(scene)
         configs.append({"label": label, "preset": preset, "knob": list(knob) if knob else None, "raw": raw,
@@ -422,7 +346,7 @@ def main(argv=None) -> int:
             seeds = (args.reference_seeds or args.seeds) if preset == REFERENCE else args.seeds
         for seed in seeds:
             specs.append({"label": label, "seed": seed, "with_logs": True, "precision": precision, "flow_key": key,
-                          "raw": config_raw(base, preset, knob, args, seed)})
+                          "raw": config_raw(base, preset, knob, seed, args.duration, args.release, args.count)})
         if key not in flow_seen:
             flow_seen.add(key)
             specs.append({"label": label, "seed": None, "with_logs": False, "precision": precision, "flow_key": key,

@@ -9,9 +9,6 @@ to round-off. The full study with three resolutions, measured orders and plots i
 """
 
 import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
 
 CASES = (("lake_at_rest", 50), ("stoker", 100), ("ritter", 100), ("bump_subcritical", 50),
          ("bump_transcritical_jump", 50), ("manning_uniform", 25), ("thacker", 40), ("bend_superelevation", 8))
@@ -20,10 +17,10 @@ CASES = (("lake_at_rest", 50), ("stoker", 100), ("ritter", 100), ("bump_subcriti
 def main(argv=None) -> int:
     from taichi_driftwood import runtime
     runtime.init("cpu", "f64")
-    import convergence
+    from taichi_driftwood.validation import cases
     print(f"{'case':26s} {'n':>4s} {'order 1':>10s} {'order 2':>10s}")
     for name, n in CASES:
-        case = getattr(convergence, name)
+        case = getattr(cases, name)
         e1, e2 = (case(n, order).error for order in (1, 2))
         print(f"{name:26s} {n:4d} {e1:10.3e} {e2:10.3e}")
     return 0

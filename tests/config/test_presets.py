@@ -169,16 +169,12 @@ def test_the_preset_table_in_docs_is_current():
 def test_every_config_of_the_tradeoff_benchmarks_default_sweep_is_a_valid_scene():
     """``bench_tradeoff.py`` with no --knobs runs every preset and every value of KNOB_SWEEP: each must
     pass the scene checks (a dem.dt above the contact law's stable step is refused before any run)."""
-    from pathlib import Path
-    from types import SimpleNamespace
-    sys.path.insert(0, str(Path(__file__).parents[2] / "benchmarks"))
-    import bench_tradeoff
+    from taichi_driftwood.validation import tradeoff
 
-    args = SimpleNamespace(duration=180.0, release=None, count=None)
-    wanted = [(p, None) for p in bench_tradeoff.PRESET_ORDER] + [("balanced", k) for k in bench_tradeoff.parse_knobs([])]
-    base = bench_tradeoff.bend_raw()
+    wanted = [(p, None) for p in tradeoff.PRESET_ORDER] + [("balanced", k) for k in tradeoff.parse_knobs([])]
+    base = tradeoff.bend_raw()
     for preset, knob in wanted:
-        scene = Scene.from_dict(bench_tradeoff.config_raw(base, preset, knob, args, seed=1))
+        scene = Scene.from_dict(tradeoff.config_raw(base, preset, knob, seed=1, duration=180.0))
         if knob is not None and knob[0] == "dem.dt":
             assert scene.dem.dt == knob[1]
-    assert len(wanted) == len(PRESETS) + sum(len(v) for v in bench_tradeoff.KNOB_SWEEP.values())
+    assert len(wanted) == len(PRESETS) + sum(len(v) for v in tradeoff.KNOB_SWEEP.values())

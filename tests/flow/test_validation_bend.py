@@ -10,11 +10,7 @@ every wall cell a level extremum whose limited slope is zero. The wall ghost now
 0.54 %, 0.27 %.
 """
 
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).parents[2] / "benchmarks"))
-import convergence as cases  # noqa: E402  (the case set-ups shared with the convergence study)
+from taichi_driftwood.validation import cases
 
 
 def test_bend_superelevation():

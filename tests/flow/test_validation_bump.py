@@ -8,13 +8,9 @@ for longer than the 100 s run (imbalance 4e-4 - 9e-4), and the error measured th
 subcritical case now starts from the exact steady state and is checked steady (imbalance < 1e-5).
 """
 
-import sys
-from pathlib import Path
-
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parents[2] / "benchmarks"))
-import convergence as cases  # noqa: E402  (the case set-ups shared with the convergence study)
+from taichi_driftwood.validation import cases
 
 MEASURED = {(1, 25): 1.030e-2, (1, 50): 5.646e-3, (2, 25): 7.049e-3, (2, 50): 1.855e-3}  # L1 [m], docs/validation.md
 # smooth steady flow: theory 1 and 2; measured 0.87 and 1.93 (25 -> 50), 0.97 and 1.95 (50 -> 100)

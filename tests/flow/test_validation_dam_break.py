@@ -5,13 +5,9 @@ Bounds are 1.5 x the errors measured by benchmarks/convergence.py (docs/validati
 resolution: a regression margin; the measured orders are checked against theory separately.
 """
 
-import sys
-from pathlib import Path
-
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parents[2] / "benchmarks"))
-import convergence as cases  # noqa: E402  (the case set-ups shared with the convergence study)
+from taichi_driftwood.validation import cases
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from taichi_driftwood.flow import exact
+from taichi_driftwood.validation import exact
 
 G = exact.G
 

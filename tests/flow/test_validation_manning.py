@@ -16,16 +16,12 @@ dz = 0.016 m, dz / h_n = 1.7 %):
   O(dz) outlet error that backs up the whole subcritical reach): both fixed, see docs/flow.md.
 """
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from taichi_driftwood.flow import BoundarySpec, FlowParams, FlowSolver
 
-sys.path.insert(0, str(Path(__file__).parents[2] / "benchmarks"))
-import convergence as cases  # noqa: E402  (the case set-ups shared with the convergence study)
+from taichi_driftwood.validation import cases
 
 H_N = cases.exact.normal_depth_wide(cases.MANNING["q"], cases.MANNING["slope"], cases.MANNING["n"])
 STEADY = 1e-6  # |in + out| / in over a full step at steady state (measured < 1e-9)

@@ -1,12 +1,8 @@
 """Thacker's planar surface oscillating in a paraboloid (2-D, moving wet/dry shoreline), one period."""
 
-import sys
-from pathlib import Path
-
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parents[2] / "benchmarks"))
-import convergence as cases  # noqa: E402  (the case set-ups shared with the convergence study)
+from taichi_driftwood.validation import cases
 
 
 @pytest.fixture(scope="module")

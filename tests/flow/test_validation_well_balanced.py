@@ -1,13 +1,9 @@
 """Lake at rest over the partly emerged Goutal bump stays at rest to round-off (well-balanced,
 hydrostatic reconstruction), on the aligned and the rotated + perturbed grid, both orders."""
 
-import sys
-from pathlib import Path
-
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parents[2] / "benchmarks"))
-import convergence as cases  # noqa: E402  (the case set-ups shared with the convergence study)
+from taichi_driftwood.validation import cases
 
 ROUND_OFF = 1e-13  # [m, m/s]: a few ulps of the 0.15 m level accumulated over 50 steps
 
