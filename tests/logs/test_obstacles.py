@@ -105,8 +105,15 @@ def test_ten_m_per_s_log_into_the_side_of_another_does_not_pass_through():
 def test_obstacle_lists_find_the_contacts_of_a_search_every_step():
     """The Verlet list of obstacles (listed within r + skin/2, relisted after skin/2 of motion)
     misses no contact: logs thrown at 4 m/s across a wavy channel of 0.3 m bank segments (vertices
-    everywhere), a skewed rectangular pier and a tree give bitwise the state of skin 0, where every
-    step lists only what touches."""
+    everywhere), a skewed rectangular pier and a tree give the state of skin 0, where every step
+    lists only what touches.
+
+    To round-off, not bitwise: with skin 0 a log near an obstacle it does not touch lists nothing and
+    moves alone (LogSystem.mark_alone), with a skin the same log has the obstacle listed and goes
+    through the element loop. Both apply the same operations, but under Taichi's fast math the two
+    kernels may be contracted differently, and how depends on the CPU that LLVM compiles for (bitwise
+    equal on one machine, 10 of 400 velocities 4.4e-16 apart on another). A missed contact changes
+    a velocity by the impact's own scale, 0.1-4 m/s."""
     x = np.arange(-10.0, 30.0, 0.3)
     wave = 0.5 * np.sin(x / 2.0)
     banks = dict(left_bank=np.stack([x, wave], axis=1), right_bank=np.stack([x, 6.0 + wave], axis=1),
@@ -130,5 +137,5 @@ def test_obstacle_lists_find_the_contacts_of_a_search_every_step():
     (every_step, touched), (listed, _) = run(0.0), run(None)
     assert listed.skin > 0 and touched > 5
     assert not np.isnan(listed.element_positions()).any()
-    np.testing.assert_array_equal(every_step.element_positions(), listed.element_positions())
-    np.testing.assert_array_equal(every_step.element_velocities(), listed.element_velocities())
+    np.testing.assert_allclose(listed.element_positions(), every_step.element_positions(), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(listed.element_velocities(), every_step.element_velocities(), rtol=0, atol=1e-12)
