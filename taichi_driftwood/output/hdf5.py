@@ -56,11 +56,13 @@ def check_writable(path: str | Path, overwrite: bool) -> None:
 
 
 def _growing(group, name, shape, dtype, unit, meaning):
-    """A chunked series that grows along its first axis (the one already in ``group`` when resuming)."""
+    """A chunked series that grows along its first axis (the one already in ``group`` when resuming).
+    A row of zero length (no catchers: a scene without piers and forest) gets an unlimited axis, since
+    HDF5 chunks are at least 1 long and no longer than the axis allows."""
     if name in group:
         return group[name]
-    ds = group.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype,
-                              chunks=(1, *shape) if shape else (256,))
+    ds = group.create_dataset(name, shape=(0, *shape), maxshape=(None, *(n or None for n in shape)), dtype=dtype,
+                              chunks=(1, *(n or 1 for n in shape)) if shape else (256,))
     ds.attrs["unit"], ds.attrs["meaning"] = unit, meaning
     return ds
 
