@@ -35,14 +35,13 @@ def build():
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--out", default="out/flume")
-    p.add_argument("--overwrite", action="store_true")
+    p.add_argument("--out", default="out/flume", help="output folder; a second run replaces its files")
     args = p.parse_args(argv)
     scene = build()
     from taichi_driftwood import runtime
     runtime.init("cpu", "f64")
     from taichi_driftwood.demo.driftwood import print_summary, run_demo
-    print_summary(run_demo(scene, Path(args.out), overwrite=args.overwrite))
+    print_summary(run_demo(scene, Path(args.out)))
     return 0
 
 

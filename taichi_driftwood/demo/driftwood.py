@@ -8,8 +8,9 @@ upstream edge.
 
 Writes to OUT (default ``out/<scene>``): <scene>.gif (top view: flow speed, logs to scale, caught
 logs red), <scene>.h5 + .xdmf (flow snapshots, diagnostics, log states), accumulation.png,
-profiles.png, final.png; then prints a summary (logs caught per pier, dam-up, run time). The run
-without logs behind the dam-up goes on in a second process meanwhile (demo/reference.py).
+profiles.png, final.png; then prints a summary (logs caught per pier, dam-up, run time). A second
+run replaces these files. The run without logs behind the dam-up goes on in a second process
+meanwhile (demo/reference.py).
 
 ``--quick`` is a smoke run (30 logs, 20 s after the release); ``--paper`` the paper's numerics
 (cells 5 m x 1 m, dt = 5e-4 s) and its 20 minutes.
@@ -68,9 +69,10 @@ def build(name: str = "bend", quick: bool = False, paper: bool = False, duration
     return Scene.from_dict(raw, source_text=text)
 
 
-def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = True, frame_interval: float = FRAME_INTERVAL,
+def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float = FRAME_INTERVAL,
              parallel_reference: bool = True):
-    """Run the scene with logs, write every output, return the summary dict.
+    """Run the scene with logs, write every output (replacing those of an earlier run in ``out_dir``),
+    return the summary dict.
 
     ``parallel_reference``: with two cores or more, the run without logs (the dam-up's baseline)
     goes on in a second process beside the coupled run (demo/reference.py); otherwise, or if the
@@ -94,7 +96,7 @@ def run_demo(scene, out_dir: Path, overwrite: bool = False, progress: bool = Tru
     sim = build_simulation(scene, geometry=geometry)
     flow, logs, coupling, tracker = sim.flow, sim.logs, sim.coupling, sim.accumulation
     monitor = sim.callbacks["logs"].func
-    result = add_output(sim, out_dir, overwrite=overwrite)
+    result = add_output(sim, out_dir, overwrite=True)
 
     renderer = TopViewRenderer(grid, scene_obstacles(scene, grid), field="speed", vmax=5.0)
     frames = []
@@ -186,28 +188,24 @@ def print_summary(summary: dict) -> None:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m taichi_driftwood.demo", description=__doc__.split("\n\n")[0])
     p.add_argument("scene", choices=SCENES)
-    p.add_argument("--out", help="output folder (default: out/<scene>)")
+    p.add_argument("--out", help="output folder (default: out/<scene>); the demo's files there are replaced")
     p.add_argument("--quick", action="store_true", help="short smoke run")
     p.add_argument("--paper", action="store_true", help="the paper's numerics and its 20 minutes")
     p.add_argument("--duration", type=float, help="simulated seconds (overrides the scene)")
     p.add_argument("--seed", type=int, help="release seed (overrides the scene)")
     p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "vulkan", "gpu"))
     p.add_argument("--threads", type=int)
-    p.add_argument("--overwrite", action="store_true", help="replace an existing result")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     from ..config import SceneError
-    from ..output.hdf5 import ResultExists, check_writable, result_path
     try:
         scene = build(args.scene, quick=args.quick, paper=args.paper, duration=args.duration, seed=args.seed)
-        out = Path(args.out or f"out/{args.scene}")
-        check_writable(result_path(out, scene.name), args.overwrite)
-    except (SceneError, ValueError, ResultExists) as err:
+    except (SceneError, ValueError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     from .. import runtime
     runtime.init(args.arch, scene.runtime.precision, args.threads or scene.runtime.threads)
-    summary = run_demo(scene, out, overwrite=args.overwrite, progress=not args.quiet,
+    summary = run_demo(scene, Path(args.out or f"out/{args.scene}"), progress=not args.quiet,
                        frame_interval=QUICK["frame_interval"] if args.quick else FRAME_INTERVAL)
     print_summary(summary)
     return {"finished": 0, "aborted": 3, "interrupted": 130}[summary["status"]]

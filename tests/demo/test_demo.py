@@ -8,8 +8,13 @@ from PIL import Image
 from taichi_driftwood.demo.driftwood import main
 
 
+OUTPUTS = ("{scene}.gif", "{scene}.h5", "{scene}.xdmf", "accumulation.png", "profiles.png", "final.png")
+
+
 @pytest.mark.parametrize("scene", ["bend", "forest"])
 def test_quick_demo_writes_every_output(scene, tmp_path, capsys):
+    for name in OUTPUTS:  # an earlier run's outputs (here unreadable ones) are replaced
+        (tmp_path / name.format(scene=scene)).write_bytes(b"")
     assert main([scene, "--quick", "--quiet", "--threads", "2", "--out", str(tmp_path)]) == 0
     summary = capsys.readouterr().out
     assert "accumulation ratio" in summary and "dam-up" in summary and "caught at pier 4" in summary
@@ -32,12 +37,9 @@ def test_quick_demo_writes_every_output(scene, tmp_path, capsys):
     assert (tmp_path / f"{scene}.xdmf").exists()
 
 
-def test_unknown_scene_and_existing_output_are_refused(tmp_path, capsys):
+def test_an_unknown_scene_is_refused():
     with pytest.raises(SystemExit):
         main(["meander"])
-    (tmp_path / "bend.h5").write_bytes(b"")
-    assert main(["bend", "--quick", "--out", str(tmp_path)]) == 2
-    assert "exists" in capsys.readouterr().err
 
 
 def test_the_reference_run_in_a_second_process_equals_the_one_in_process():
