@@ -10,7 +10,9 @@ Writes to OUT (default ``out/<scene>``): <scene>.gif (top view: flow speed, logs
 logs red), <scene>.h5 + .xdmf (flow snapshots, diagnostics, log states), accumulation.png,
 profiles.png, final.png; then prints a summary (logs caught per pier, dam-up, run time). A second
 run replaces these files. The run without logs behind the dam-up goes on in a second process
-meanwhile (demo/reference.py).
+meanwhile (demo/reference.py). The demo writes no checkpoint: it is run again from the start, and a
+run continued from a checkpoint (``python -m taichi_driftwood run --restart``) would not make its
+GIF and figures. Ctrl-C stops it after the step in progress, and the figures show the run so far.
 
 ``--quick`` is a smoke run (30 logs, 20 s after the release); ``--paper`` the paper's numerics
 (cells 5 m x 1 m, dt = 5e-4 s) and its 20 minutes.
@@ -83,8 +85,7 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
     from ..config import make_geometry
     from ..output.figures import accumulation_figure, profile_figure
     from ..output.render import TopViewRenderer, scene_obstacles, write_gif
-    from ..checkpoint import checkpoint_path, save_checkpoint
-    from ..simulation import IterationInterval, ProgressBar, RunInterrupted, SimulationAborted, TimeInterval
+    from ..simulation import IterationInterval, ProgressBar, SimulationAborted, TimeInterval
 
     wall0 = time.perf_counter()
     reference = None
@@ -96,7 +97,7 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
     sim = build_simulation(scene, geometry=geometry)
     flow, logs, coupling, tracker = sim.flow, sim.logs, sim.coupling, sim.accumulation
     monitor = sim.callbacks["logs"].func
-    result = add_output(sim, out_dir, overwrite=True)
+    result = add_output(sim, out_dir, overwrite=True, checkpoints=False)
 
     renderer = TopViewRenderer(grid, scene_obstacles(scene, grid), field="speed", vmax=5.0)
     frames = []
@@ -113,13 +114,9 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
     except SimulationAborted as err:  # the figures below still show the run up to the guard
         status = "aborted"
         print(f"error: {err}", file=sys.stderr)
-    except RunInterrupted:
+    except KeyboardInterrupt:  # the first Ctrl-C after the step in progress (RunInterrupted), a second at once
         status = "interrupted"
-        where = save_checkpoint(sim, checkpoint_path(out_dir, scene.name))
-        print(f"interrupted at t = {sim.clock.time:.6g} s; checkpoint {str(where)!r} (python -m taichi_driftwood "
-              f"run ... --restart continues it)", file=sys.stderr)
-    except KeyboardInterrupt:
-        status = "interrupted"
+        print(f"interrupted at t = {sim.clock.time:.6g} s; the figures show the run so far", file=sys.stderr)
     finally:
         result.close(status)
     wall_logs = time.perf_counter() - wall0

@@ -8,6 +8,7 @@ from PIL import Image
 from taichi_driftwood.demo.driftwood import main
 
 
+# everything the demo writes (no checkpoint)
 OUTPUTS = ("{scene}.gif", "{scene}.h5", "{scene}.xdmf", "accumulation.png", "profiles.png", "final.png")
 
 
@@ -34,7 +35,7 @@ def test_quick_demo_writes_every_output(scene, tmp_path, capsys):
         balance = f["diagnostics/volume_balance_error"][:]
         volume = f["diagnostics/volume"][:]
         assert np.abs(balance).max() < 1e-9 * volume.max()  # volume conserved to round-off (f64)
-    assert (tmp_path / f"{scene}.xdmf").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(name.format(scene=scene) for name in OUTPUTS)
 
 
 def test_an_unknown_scene_is_refused():
