@@ -102,7 +102,8 @@ def cmd_run(args) -> int:
             raise UserError(str(err)) from None
 
     from . import runtime
-    runtime.init(scene.runtime.arch, scene.runtime.precision, scene.runtime.threads)
+    runtime.init(scene.runtime.arch, scene.runtime.precision, scene.runtime.threads, quiet=True)
+    print(runtime.describe(), file=sys.stderr)
     from .build import add_output, build_simulation
     from .checkpoint import CheckpointError, checkpoint_path, restore_checkpoint, save_checkpoint
     from .simulation import IterationInterval, ProgressBar, RunInterrupted, SimulationAborted
@@ -161,6 +162,8 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from . import hide_taichi_banner
+    hide_taichi_banner()  # before the parser imports Taichi (the presets' numerics)
     args = parser().parse_args(argv)
     logging.basicConfig(format="warning: %(message)s", level=logging.WARNING, stream=sys.stderr)
     try:

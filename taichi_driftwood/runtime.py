@@ -2,8 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
+
 import numpy as np
 import taichi as ti
+
+from . import __version__
 
 ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}
 PRECISIONS = {"f32": ti.f32, "f64": ti.f64}
@@ -13,12 +18,15 @@ SERIAL_MAX_ITEMS = 4096  # loops over at most this many items run serialized on 
 _active: dict | None = None
 
 
-def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None, debug: bool = False) -> dict:
+def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None, debug: bool = False,
+         quiet: bool = False) -> dict:
     """Initialise Taichi for this process and return the settings in force.
 
     ``precision`` sets Taichi's default float type: every real field of the package is allocated
     with it. A second call with the same settings is a no-op; with other settings it is refused,
-    since Taichi fields already allocated would silently keep the old precision.
+    since Taichi fields already allocated would silently keep the old precision. ``quiet`` drops
+    the line Taichi prints on stdout (``[Taichi] Starting on arch=...``): the command line and the
+    demo print :func:`describe` on stderr instead.
     """
     global _active
     if arch not in ARCHS:
@@ -34,9 +42,22 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None, 
                   debug=debug, log_level=ti.WARN, random_seed=0)
     if threads is not None and arch == "cpu":
         kwargs["cpu_max_num_threads"] = threads
-    ti.init(**kwargs)
+    with contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext():
+        ti.init(**kwargs)
     _active = wanted
     return _active
+
+
+def describe() -> str:
+    """What runs, in one line for a run's log: e.g. ``taichi_driftwood 0.1.0 with taichi 1.7.4 on cpu,
+    f64, 2 threads``."""
+    if _active is None:
+        raise RuntimeError("taichi_driftwood.runtime.init() has not been called")
+    line = f"taichi_driftwood {__version__} with taichi {'.'.join(map(str, ti.__version__))} on {_active['arch']}, " \
+           f"{_active['precision']}"
+    if _active["arch"] == "cpu":
+        line += f", {ti.lang.impl.current_cfg().cpu_max_num_threads} threads"
+    return line
 
 
 def active() -> dict | None:

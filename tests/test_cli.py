@@ -6,11 +6,13 @@ import signal
 import subprocess
 import sys
 import time
+from importlib import metadata
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from taichi_driftwood import __version__
 from taichi_driftwood.config import Scene, find_scene
 from taichi_driftwood.output.hdf5 import STATUS, read_snapshots
 
@@ -31,6 +33,18 @@ def popen(*args):
                             stderr=subprocess.PIPE, env=env)
 
 
+def test_help_keeps_taichis_banner_off_stdout():
+    done = cli("--help")
+    assert done.returncode == 0 and "[Taichi]" not in done.stdout and "usage:" in done.stdout
+
+
+def test_a_library_import_keeps_taichis_banner():
+    env = {k: v for k, v in os.environ.items() if k != "ENABLE_TAICHI_HEADER_PRINT"}
+    done = subprocess.run([sys.executable, "-c", "import taichi_driftwood.build"], capture_output=True, text=True,
+                          env={**env, "PYTHONPATH": str(ROOT)}, timeout=120)
+    assert done.returncode == 0 and done.stdout.startswith("[Taichi] version"), done.stderr
+
+
 def test_run_writes_the_expected_snapshots(tmp_path):
     duration = 20.0
     scene = Scene.from_toml(find_scene(SCENE), overrides={"run": {"duration": duration}})
@@ -44,6 +58,9 @@ def test_run_writes_the_expected_snapshots(tmp_path):
         assert f["run_status"][0] == STATUS["finished"]
         assert f.attrs["arch"] == "cpu" and f.attrs["precision"] == "f64"
     assert f"{len(snaps['time'])} snapshots" in done.stdout
+    assert "[Taichi]" not in done.stdout  # Taichi's banner and start-up line: ours on stderr says what ran
+    taichi = metadata.version("taichi")
+    assert done.stderr.splitlines()[0] == f"taichi_driftwood {__version__} with taichi {taichi} on cpu, f64, 2 threads"
 
     again = cli("run", SCENE, "--out", str(tmp_path), "--duration", str(duration))
     assert again.returncode == 2

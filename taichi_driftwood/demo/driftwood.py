@@ -194,6 +194,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--threads", type=int)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
+    from .. import hide_taichi_banner
+    hide_taichi_banner()  # before Taichi is imported, here and in the second process
     from ..config import SceneError
     try:
         scene = build(args.scene, quick=args.quick, paper=args.paper, duration=args.duration, seed=args.seed)
@@ -201,7 +203,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     from .. import runtime
-    runtime.init(args.arch, scene.runtime.precision, args.threads or scene.runtime.threads)
+    runtime.init(args.arch, scene.runtime.precision, args.threads or scene.runtime.threads, quiet=True)
+    print(runtime.describe(), file=sys.stderr)
     summary = run_demo(scene, Path(args.out or f"out/{args.scene}"), progress=not args.quiet,
                        frame_interval=QUICK["frame_interval"] if args.quick else FRAME_INTERVAL)
     print_summary(summary)

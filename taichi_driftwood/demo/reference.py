@@ -34,9 +34,11 @@ def _reference_worker(scene_text: str, until: float, arch: str, precision: str, 
     is the parent's to handle (it stops this process if the coupled run is interrupted)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
+        from .. import hide_taichi_banner
+        hide_taichi_banner()  # the parent says what runs: nothing of Taichi's on stdout from here
         from .. import runtime
         from ..config import Scene, make_geometry
-        runtime.init(arch, precision, 1)
+        runtime.init(arch, precision, 1, quiet=True)
         scene = Scene.from_text(scene_text)
         pipe.send(("ok", reference_surface(scene, make_geometry(scene), until)))
     except Exception as err:  # reported by the parent, which then runs the reference itself

@@ -1,5 +1,10 @@
 """The demo end to end on both shipped scenes (--quick): GIF frames, HDF5 log rows, figures, summary."""
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import h5py
 import numpy as np
 import pytest
@@ -12,12 +17,30 @@ from taichi_driftwood.demo.driftwood import main
 OUTPUTS = ("{scene}.gif", "{scene}.h5", "{scene}.xdmf", "accumulation.png", "profiles.png", "final.png")
 
 
-@pytest.mark.parametrize("scene", ["bend", "forest"])
-def test_quick_demo_writes_every_output(scene, tmp_path, capsys):
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def demo_in_a_subprocess(*args) -> str:
+    """The demo as a user runs it; returns its stdout, after checking stderr."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run([sys.executable, "-m", "taichi_driftwood.demo", *args], capture_output=True, text=True,
+                          env=env, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr.startswith("taichi_driftwood ") and done.stderr.count("taichi_driftwood ") == 1, done.stderr
+    return done.stdout
+
+
+@pytest.mark.parametrize("scene, in_process", [("bend", True), ("forest", False)])
+def test_quick_demo_writes_every_output(scene, in_process, tmp_path, capsys):
     for name in OUTPUTS:  # an earlier run's outputs (here unreadable ones) are replaced
         (tmp_path / name.format(scene=scene)).write_bytes(b"")
-    assert main([scene, "--quick", "--quiet", "--threads", "2", "--out", str(tmp_path)]) == 0
-    summary = capsys.readouterr().out
+    args = [scene, "--quick", "--quiet", "--threads", "2", "--out", str(tmp_path)]
+    if in_process:
+        assert main(args) == 0
+        summary = capsys.readouterr().out
+    else:  # Taichi's banner stays off stdout, in the second process (the reference run) too
+        summary = demo_in_a_subprocess(*args)
+        assert "[Taichi]" not in summary
     assert "accumulation ratio" in summary and "dam-up" in summary and "caught at pier 4" in summary
     # quick: release at 60 s, 20 s of logs, a frame every 1 s from t = 0 -> 81 frames
     with Image.open(tmp_path / f"{scene}.gif") as gif:
