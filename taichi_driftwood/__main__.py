@@ -5,6 +5,7 @@
   run SCENE --out DIR --restart CHECKPOINT
                         continue a run from a checkpoint (bitwise the same result as a run never stopped)
   check SCENE           validate a scene only (every key, before anything is compiled)
+  --version             print the package's and Taichi's versions
 
 SCENE is a TOML file or the name of a scene shipped in taichi_driftwood/scenes/. Exit codes: 0 done;
 2 bad input (the one-line message names the key, the value and what is allowed); 3 the run was stopped
@@ -18,8 +19,12 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 import time
+from importlib import metadata
+
+from . import __version__
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_ABORTED, EXIT_INTERRUPTED = 0, 2, 3, 130
 
@@ -152,9 +157,22 @@ COMMANDS = {
 }
 
 
+def _prog() -> str:
+    """The command as it was invoked: the console script's name (``taichi-driftwood``), or
+    ``python -m taichi_driftwood``."""
+    name = os.path.basename(sys.argv[0])
+    return "python -m taichi_driftwood" if name in ("", "__main__.py") else name
+
+
+def version() -> str:
+    """E.g. ``taichi_driftwood 0.1.0 (taichi 1.7.4)``."""
+    return f"taichi_driftwood {__version__} (taichi {metadata.version('taichi')})"
+
+
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m taichi_driftwood",
+    p = argparse.ArgumentParser(prog=_prog(),
                                 description="Driftwood in rivers: DEM logs coupled with depth-averaged flow.")
+    p.add_argument("--version", action="version", version=version())
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (add_arguments, _, help_text) in COMMANDS.items():
         add_arguments(sub.add_parser(name, help=help_text, description=help_text))

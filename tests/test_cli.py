@@ -13,6 +13,7 @@ import h5py
 import numpy as np
 
 from taichi_driftwood import __version__
+from taichi_driftwood.__main__ import parser
 from taichi_driftwood.config import Scene, find_scene
 from taichi_driftwood.output.hdf5 import STATUS, read_snapshots
 
@@ -43,6 +44,23 @@ def test_a_library_import_keeps_taichis_banner():
     done = subprocess.run([sys.executable, "-c", "import taichi_driftwood.build"], capture_output=True, text=True,
                           env={**env, "PYTHONPATH": str(ROOT)}, timeout=120)
     assert done.returncode == 0 and done.stdout.startswith("[Taichi] version"), done.stderr
+
+
+def test_version():
+    done = cli("--version")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == f"taichi_driftwood {__version__} (taichi {metadata.version('taichi')})\n"
+
+
+def test_the_help_names_the_command_as_it_was_invoked(monkeypatch):
+    done = cli("--help")
+    assert done.returncode == 0 and done.stdout.startswith("usage: python -m taichi_driftwood [-h]")
+    monkeypatch.setattr(sys, "argv", [str(Path("venv", "bin", "taichi-driftwood"))])
+    assert parser().prog == "taichi-driftwood"
+    script = Path(sys.executable).with_name("taichi-driftwood")  # the console script, where installed
+    if script.is_file():
+        done = subprocess.run([str(script), "run", "--help"], capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0 and done.stdout.startswith("usage: taichi-driftwood run [-h]"), done.stderr
 
 
 def test_run_writes_the_expected_snapshots(tmp_path):
