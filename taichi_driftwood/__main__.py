@@ -66,7 +66,7 @@ def _add_run_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--overwrite", action="store_true", help="replace an existing result")
     p.add_argument("--restart", metavar="CHECKPOINT",
                    help="continue the run of this checkpoint (same scene; only run.duration may change)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no progress bar (nor progress lines in a log)")
 
 
 def cmd_check(args) -> int:

@@ -18,6 +18,7 @@ honoured after the step in progress (:class:`RunInterrupted`), so the state is w
 a second Ctrl-C stops at once.
 """
 
+import datetime
 import logging
 import math
 import signal
@@ -365,41 +366,102 @@ class FlowGuard:
 
 
 class ProgressBar:
-    """A rich progress bar with simulated time and ETA, updated between steps at most every
-    ``refresh`` seconds of wall time (on stderr, so piped output stays clean)."""
+    """Progress of a run on stderr (so piped output stays clean), updated between steps.
 
-    def __init__(self, refresh: float = 0.2, description: str | None = None):
-        self.refresh, self.description = refresh, description
-        self._progress = None
-        self._last = 0.0
+    On a terminal, a rich bar that fits 80 columns: the description (shortened to
+    ``DESCRIPTION_WIDTH``), the bar, t / stop time, dt, the elapsed time and the ETA, refreshed at
+    most every ``refresh`` seconds of wall time. Elsewhere (a log file, a pipe) one plain line each
+    tenth of the run instead. A run that starts later (a restart) shows its clock over the stop time
+    and counts the bar and the ETA from where it started. ``console``: the rich Console to write to
+    (default: stderr)."""
+
+    def __init__(self, refresh: float = 0.2, description: str | None = None, console=None):
+        self.refresh, self.description, self.console = refresh, description, console
+        self._display = None
 
     def initialize(self, sim) -> None:
         from rich.console import Console
-        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-        self._progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(),
-                                  TextColumn("t = {task.fields[t]:.4g} / {task.total:.4g} s"),
-                                  TextColumn("step {task.fields[it]}, dt = {task.fields[dt]:.3g} s"),
-                                  TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
-                                  console=Console(stderr=True))
-        self._start = sim.clock.time
-        self._task = self._progress.add_task(self.description or sim.name, total=sim.stop_time - self._start,
-                                             t=sim.clock.time, it=sim.clock.iteration, dt=0.0)
-        self._progress.start()
+        console = self.console or Console(stderr=True)
+        description = self.description or sim.name
+        self._display = (_LiveBar(console, description, sim, self.refresh) if console.is_terminal
+                         else _ProgressLines(console, description, sim))
 
     def __call__(self, sim) -> None:
-        now = wallclock.perf_counter()
-        if self._progress is None or (now - self._last < self.refresh and sim.clock.time < sim.stop_time):
-            return
-        self._last = now
-        self._progress.update(self._task, completed=sim.clock.time - self._start, t=sim.clock.time,
-                              it=sim.clock.iteration, dt=sim.clock.last_dt)
+        if self._display is not None:
+            self._display.update(sim)
 
     def finalize(self, sim) -> None:
-        if self._progress is not None:
-            self._progress.update(self._task, completed=sim.clock.time - self._start, t=sim.clock.time,
-                                  it=sim.clock.iteration, dt=sim.clock.last_dt)
-            self._progress.stop()
-            self._progress = None
+        if self._display is not None:
+            self._display.close(sim)
+            self._display = None
+
+
+DESCRIPTION_WIDTH = 18  # characters of the progress bar's description (ProgressBar)
+PROGRESS_LINES = 10  # plain progress lines over a run (ProgressBar off a terminal)
+
+
+class _LiveBar:
+    """ProgressBar on a terminal: rich's live display."""
+
+    def __init__(self, console, description: str, sim, refresh: float):
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+        from rich.table import Column
+        self.refresh, self._last = refresh, 0.0
+        self._start = sim.clock.time
+        self._progress = Progress(
+            TextColumn("{task.description}", style="bold", markup=False,
+                       table_column=Column(no_wrap=True, overflow="ellipsis", max_width=DESCRIPTION_WIDTH)),
+            BarColumn(bar_width=None, table_column=Column(max_width=40)),  # the width left, up to 40
+            TextColumn("t = {task.fields[t]:.4g} / {task.fields[stop]:.4g} s", table_column=Column(no_wrap=True)),
+            TextColumn("dt {task.fields[dt]:.2g} s", table_column=Column(no_wrap=True)),
+            TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), console=console)
+        self._task = self._progress.add_task(description, total=sim.stop_time - self._start, t=sim.clock.time,
+                                             stop=sim.stop_time, dt=sim.clock.last_dt)
+        self._progress.start()
+
+    def update(self, sim) -> None:
+        now = wallclock.perf_counter()
+        if now - self._last < self.refresh and sim.clock.time < sim.stop_time:
+            return
+        self._last = now
+        self._show(sim)
+
+    def _show(self, sim) -> None:
+        self._progress.update(self._task, completed=sim.clock.time - self._start, t=sim.clock.time,
+                              dt=sim.clock.last_dt)
+
+    def close(self, sim) -> None:
+        self._show(sim)
+        self._progress.stop()
+
+
+class _ProgressLines:
+    """ProgressBar off a terminal: a plain line each 1 / PROGRESS_LINES of the run."""
+
+    def __init__(self, console, description: str, sim):
+        self.file, self.description = console.file, description
+        self._start, self._stop = sim.clock.time, sim.stop_time
+        self._wall0 = wallclock.perf_counter()
+        self._marks = 0  # marks passed, each 1 / PROGRESS_LINES of the run (a line at each)
+
+    def update(self, sim) -> None:
+        span = self._stop - self._start
+        done = (sim.clock.time - self._start) / span if span > 0 else 1.0
+        if done < (self._marks + 1) / PROGRESS_LINES - SCHEDULE_TOLERANCE:
+            return
+        self._marks = int(done * PROGRESS_LINES + SCHEDULE_TOLERANCE)
+        elapsed = wallclock.perf_counter() - self._wall0
+        print(f"{self.description}: t = {sim.clock.time:.4g} / {self._stop:.4g} s, step {sim.clock.iteration}, "
+              f"dt = {sim.clock.last_dt:.3g} s, elapsed {_hms(elapsed)}, ETA {_hms(elapsed * (1 - done) / done)}",
+              file=self.file, flush=True)
+
+    def close(self, sim) -> None:
+        pass  # every line is flushed as it is printed
+
+
+def _hms(seconds: float) -> str:
+    """``h:mm:ss``, as rich shows times."""
+    return str(datetime.timedelta(seconds=round(seconds)))
 
 
 def boundary_flux_totals(flow) -> dict[str, float]:

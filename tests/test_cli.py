@@ -79,6 +79,8 @@ def test_run_writes_the_expected_snapshots(tmp_path):
     assert "[Taichi]" not in done.stdout  # Taichi's banner and start-up line: ours on stderr says what ran
     taichi = metadata.version("taichi")
     assert done.stderr.splitlines()[0] == f"taichi_driftwood {__version__} with taichi {taichi} on cpu, f64, 2 threads"
+    progress = [line for line in done.stderr.splitlines() if line.startswith(f"{SCENE}: t = ")]  # not a terminal
+    assert len(progress) == 10 and progress[-1].startswith(f"{SCENE}: t = 20 / 20 s, step "), done.stderr
 
     again = cli("run", SCENE, "--out", str(tmp_path), "--duration", str(duration))
     assert again.returncode == 2

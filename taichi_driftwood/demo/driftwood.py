@@ -192,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, help="release seed (overrides the scene)")
     p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "vulkan", "gpu"))
     p.add_argument("--threads", type=int)
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no progress bar (nor progress lines in a log)")
     args = p.parse_args(argv)
     from .. import hide_taichi_banner
     hide_taichi_banner()  # before Taichi is imported, here and in the second process
