@@ -13,11 +13,9 @@ from PIL import Image
 from taichi_driftwood.demo.driftwood import main
 
 
+ROOT = Path(__file__).resolve().parents[2]
 # everything the demo writes (no checkpoint)
 OUTPUTS = ("{scene}.gif", "{scene}.h5", "{scene}.xdmf", "accumulation.png", "profiles.png", "final.png")
-
-
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def demo_in_a_subprocess(*args) -> str:
