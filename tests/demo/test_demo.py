@@ -1,5 +1,10 @@
 """The demo end to end on both shipped scenes (--quick): GIF frames, HDF5 log rows, figures, summary."""
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import h5py
 import numpy as np
 import pytest
@@ -8,10 +13,32 @@ from PIL import Image
 from taichi_driftwood.demo.driftwood import main
 
 
-@pytest.mark.parametrize("scene", ["bend", "forest"])
-def test_quick_demo_writes_every_output(scene, tmp_path, capsys):
-    assert main([scene, "--quick", "--quiet", "--threads", "2", "--out", str(tmp_path)]) == 0
-    summary = capsys.readouterr().out
+ROOT = Path(__file__).resolve().parents[2]
+# everything the demo writes (no checkpoint)
+OUTPUTS = ("{scene}.gif", "{scene}.h5", "{scene}.xdmf", "accumulation.png", "profiles.png", "final.png")
+
+
+def demo_in_a_subprocess(*args) -> str:
+    """The demo as a user runs it; returns its stdout, after checking stderr."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run([sys.executable, "-m", "taichi_driftwood.demo", *args], capture_output=True, text=True,
+                          env=env, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr.startswith("taichi_driftwood ") and done.stderr.count("taichi_driftwood ") == 1, done.stderr
+    return done.stdout
+
+
+@pytest.mark.parametrize("scene, in_process", [("bend", True), ("forest", False)])
+def test_quick_demo_writes_every_output(scene, in_process, tmp_path, capsys):
+    for name in OUTPUTS:  # an earlier run's outputs (here unreadable ones) are replaced
+        (tmp_path / name.format(scene=scene)).write_bytes(b"")
+    args = [scene, "--quick", "--quiet", "--threads", "2", "--out", str(tmp_path)]
+    if in_process:
+        assert main(args) == 0
+        summary = capsys.readouterr().out
+    else:  # Taichi's banner stays off stdout, in the second process (the reference run) too
+        summary = demo_in_a_subprocess(*args)
+        assert "[Taichi]" not in summary
     assert "accumulation ratio" in summary and "dam-up" in summary and "caught at pier 4" in summary
     # quick: release at 60 s, 20 s of logs, a frame every 1 s from t = 0 -> 81 frames
     with Image.open(tmp_path / f"{scene}.gif") as gif:
@@ -29,15 +56,12 @@ def test_quick_demo_writes_every_output(scene, tmp_path, capsys):
         balance = f["diagnostics/volume_balance_error"][:]
         volume = f["diagnostics/volume"][:]
         assert np.abs(balance).max() < 1e-9 * volume.max()  # volume conserved to round-off (f64)
-    assert (tmp_path / f"{scene}.xdmf").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(name.format(scene=scene) for name in OUTPUTS)
 
 
-def test_unknown_scene_and_existing_output_are_refused(tmp_path, capsys):
+def test_an_unknown_scene_is_refused():
     with pytest.raises(SystemExit):
         main(["meander"])
-    (tmp_path / "bend.h5").write_bytes(b"")
-    assert main(["bend", "--quick", "--out", str(tmp_path)]) == 2
-    assert "exists" in capsys.readouterr().err
 
 
 def test_the_reference_run_in_a_second_process_equals_the_one_in_process():
