@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import SceneError
-from .presets import apply_preset
+from .presets import LOG_DIAMETER_DEFAULT, PRESETS, Diameters
 from .sections import (BedConfig, BoundariesConfig, DemConfig, FlowConfig, ForestConfig, GridConfig, InitialConfig,
                        LogsConfig, NumericsConfig, OutputConfig, PierConfig, RunConfig, RuntimeConfig, SceneInfo)
 from .spec import key, parse_section
@@ -110,6 +110,61 @@ class Scene:
     def replace(self, **sections) -> Scene:
         """A copy with whole sections replaced, validated again (e.g. ``scene.replace(run=RunConfig(60.0))``)."""
         return Scene.from_dict(_merged(self.to_dict(), {k: _as_dict(v) for k, v in sections.items()}))
+
+
+# ---- presets: laid under the scene's own keys --------------------------------------------------
+
+def _preset_value(value, section_raw: dict):
+    if isinstance(value, Diameters):
+        diameter = section_raw.get("diameter", LOG_DIAMETER_DEFAULT)
+        if isinstance(diameter, bool) or not isinstance(diameter, (int, float)):
+            return None  # a bad diameter is reported by the validator on logs.diameter
+        return value.factor * float(diameter)
+    return value
+
+
+def _preset_keys(section: str, values: dict, given: dict) -> dict:
+    """The preset's keys of ``section`` that apply to a scene whose section reads ``given``."""
+    if section == "grid":
+        kind = given.get("kind")
+        keys = GridConfig.KINDS.get(kind, {}) if isinstance(kind, str) else {}
+        values = {k: v for k, v in values.items() if k in keys}
+        if "ds" in given:  # the scene's cell length wins over the preset's aspect
+            values.pop("aspect", None)
+    return values
+
+
+OPTIONAL_SECTIONS = ("logs",)  # sections whose absence means something (no logs): never created by a preset
+
+
+def _preset_name(raw: dict) -> str:
+    """The scene's ``numerics.preset``, or the key's default."""
+    numerics = raw.get("numerics", {})
+    default = NumericsConfig().preset
+    return numerics.get("preset", default) if isinstance(numerics, dict) else default
+
+
+def apply_preset(raw: dict) -> dict:
+    """The raw scene with its preset's values filled in under the keys it does not set itself."""
+    preset = PRESETS.get(_preset_name(raw))
+    if not preset:  # unknown names are reported by the validator with the allowed values
+        return raw
+    out = dict(raw)
+    for section, values in preset.items():
+        given = out.get(section)
+        if given is None and section in OPTIONAL_SECTIONS:
+            continue
+        if given is not None and not isinstance(given, dict):
+            continue  # not a table: the validator says so
+        given = given or {}
+        merged = {}
+        for k, v in _preset_keys(section, values, given).items():
+            v = _preset_value(v, given)
+            if v is not None:
+                merged[k] = v
+        merged.update(given)
+        out[section] = merged
+    return out
 
 
 def find_scene(name_or_path: str | Path) -> Path:

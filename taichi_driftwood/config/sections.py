@@ -10,13 +10,11 @@ import re
 from dataclasses import dataclass
 from typing import ClassVar
 
-from ..flow.params import Limiter, Turbulence
+from ..kinds import BANKS, SIDES, BoundaryKind, Limiter, Turbulence
 from .errors import SceneError
 from .presets import PRESETS
 from .spec import REQUIRED, join, key
 
-SIDES = ("xi_min", "xi_max", "eta_min", "eta_max")
-BANKS = ("eta_min", "eta_max")
 SNAPSHOT_FIELDS = ("h", "z_s", "u", "v")
 AUTO = "auto"
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -162,12 +160,12 @@ class FlowConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class BoundaryConfig:
-    KINDS: ClassVar = {
-        "wall": {},
-        "inflow_discharge": {"discharge": None, "hydrograph": None},
-        "stage": {"stage": REQUIRED},
-        "free": {},
-        "normal_depth": {"slope": None},
+    KINDS: ClassVar = {  # the keys each kind takes
+        BoundaryKind.WALL.value: {},
+        BoundaryKind.INFLOW_DISCHARGE.value: {"discharge": None, "hydrograph": None},
+        BoundaryKind.STAGE.value: {"stage": REQUIRED},
+        BoundaryKind.FREE.value: {},
+        BoundaryKind.NORMAL_DEPTH.value: {"slope": None},
     }
     kind: str = key("wall", doc="boundary condition of this side", choices=tuple(KINDS))
     discharge: float | None = key(None, doc="inflow_discharge: constant discharge Q", unit="m3/s", ge=0, le=1e6)

@@ -25,20 +25,11 @@ both sides of a boundary face stand on the same face bed (docs/flow.md, "Fixes")
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
 
 import numpy as np
 import taichi as ti
 
-SIDES = ("xi_min", "xi_max", "eta_min", "eta_max")
-
-
-class BoundaryKind(str, Enum):
-    WALL = "wall"
-    INFLOW_DISCHARGE = "inflow_discharge"
-    STAGE = "stage"
-    FREE = "free"
-    NORMAL_DEPTH = "normal_depth"
+from ..kinds import SIDES, BoundaryKind
 
 
 @dataclass(frozen=True)

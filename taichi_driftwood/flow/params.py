@@ -6,34 +6,10 @@ Everything here is plain Python data, frozen and validated: the solver compiles 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum, IntEnum
 
 import numpy as np
 
-
-class Order(IntEnum):
-    """Accuracy level: FIRST = piecewise-constant states + forward Euler; SECOND = MUSCL in index
-    space with a slope limiter + SSP-RK2 (Heun)."""
-
-    FIRST = 1
-    SECOND = 2
-
-
-class Limiter(str, Enum):
-    """Slope limiter of the MUSCL reconstruction (TVD; each keeps a face value between the
-    neighbouring cell values, which keeps the depth positive and the shoreline at rest)."""
-
-    MINMOD = "minmod"
-    MC = "mc"  # monotonised central (van Leer 1977)
-    VAN_LEER = "van_leer"  # harmonic
-
-
-class Turbulence(str, Enum):
-    """Depth-averaged Reynolds stresses: none, or the zero-equation eddy viscosity
-    nu_t = (kappa / 6) u_* h (MODEL.md section 3)."""
-
-    NONE = "none"
-    ZERO_EQUATION = "zero_equation"
+from ..kinds import Limiter, Order, Turbulence
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,7 @@ import h5py
 import numpy as np
 
 from .. import __version__
+from ..kinds import SIDES
 from ..simulation import boundary_flux_totals
 
 SCHEMA_VERSION = 1
@@ -23,7 +24,6 @@ SNAPSHOT_FIELDS = ("h", "z_s", "u", "v")
 FIELD_UNITS = {"h": "m", "z_s": "m", "u": "m/s", "v": "m/s"}
 FIELD_MEANING = {"h": "water depth", "z_s": "water-surface elevation z_b + h", "u": "depth-averaged velocity, x",
                  "v": "depth-averaged velocity, y"}
-SIDES = ("xi_min", "xi_max", "eta_min", "eta_max")
 STATUS = {"running": 0, "finished": 1, "aborted": 2, "interrupted": 3}
 DIAGNOSTICS = {  # name: (unit, meaning)
     "time": ("s", "simulated time"),

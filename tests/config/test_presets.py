@@ -10,7 +10,8 @@ import pytest
 
 from taichi_driftwood.build_logs import AUTO_MAX_SUBSTEPS, log_shapes, max_substeps
 from taichi_driftwood.config import Scene, SceneError, find_scene, make_geometry
-from taichi_driftwood.config.presets import PRESET_DOCS, PRESETS, Diameters, apply_preset
+from taichi_driftwood.config.presets import PRESET_DOCS, PRESETS, Diameters
+from taichi_driftwood.config.scene import apply_preset
 from taichi_driftwood.logs import stable_dt
 
 if sys.version_info >= (3, 11):
