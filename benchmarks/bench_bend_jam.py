@@ -73,8 +73,8 @@ def main():
                                                  ("relist_along", args.relist_along)) if value is not None}
     if relisting:
         import functools
-        from taichi_driftwood import build_logs
-        build_logs.DemParams = functools.partial(build_logs.DemParams, **relisting)
+        from taichi_driftwood.build import params
+        params.DemParams = functools.partial(params.DemParams, **relisting)
     print(machine_line("cpu", "f64", args.threads))
     scene, sim = build(args.scene, args.preset, args.until + 1.0)
     if args.save:

@@ -8,7 +8,7 @@
 The channel: straight, 50 m wide, slope 1/100, Q = 200 m3/s, started at the normal depth (the
 bend's flow: 1.12 m deep, 3.6 m/s), built by build_simulation from a scene dict (preset balanced
 for everything not given). Logs of 8, 10 and 12 m (0.2 m elements: 40-60 each) are released at
-t = 0 on a staggered lattice aligned with the flow (taichi_driftwood.release.random_cluster places
+t = 0 on a staggered lattice aligned with the flow (taichi_driftwood.site.random_cluster places
 logs one by one against all placed before, O(n^2) in Python: far too slow at 10,000 logs, so this
 benchmark swaps in the lattice, for the validator's placement check as well); they drift almost
 freely, with few contacts (the dense jam is bench_dem.py's).
@@ -56,7 +56,7 @@ def lattice_length(count: int) -> float:
 
 def lattice_release(grid, lengths, diameter, s_range, eta_range, seed=0, **_):
     """random_cluster's stand-in: logs along the channel, rows across, alternate rows staggered."""
-    from taichi_driftwood.release import LogPose
+    from taichi_driftwood.site import LogPose
     n = len(lengths)
     per_row, _rows = lattice_rows(n)
     k = np.arange(n)
@@ -109,17 +109,17 @@ class Timers:
 
 def measure(raw: dict, steps: int, repeats: int, with_logs: bool = True) -> dict:
     import taichi as ti
-    import taichi_driftwood.build_logs as build_logs
+    import taichi_driftwood.build.validate as validation
     from taichi_driftwood.build import build_simulation
     from taichi_driftwood.config import Scene
-    placer, build_logs.random_cluster = build_logs.random_cluster, lattice_release  # also the validator's
+    placer, validation.random_cluster = validation.random_cluster, lattice_release  # the build's placement
     try:
         scene = Scene.from_dict(raw)
         t0 = time.perf_counter()
         sim = build_simulation(scene, with_logs=with_logs)
         build_s = time.perf_counter() - t0
     finally:
-        build_logs.random_cluster = placer
+        validation.random_cluster = placer
     sim.callbacks.clear()  # no guard, no monitor: the engine alone
     sim.stop_time = 1.0e12  # time_step() outside run(): nothing to land on
     timers = Timers()
@@ -149,9 +149,9 @@ def measure(raw: dict, steps: int, repeats: int, with_logs: bool = True) -> dict
     per_step = statistics.median(blocks)
     total = sum(blocks) * steps
     n_elements = sim.logs.n_elements if sim.logs is not None else 0
-    cells = int(np.prod(sim.geometry.grid.shape))
+    cells = int(np.prod(sim.site.grid.shape))
     return {"logs": sim.logs.n_logs if sim.logs is not None else 0, "elements": n_elements, "cells": cells,
-            "grid_shape": list(sim.geometry.grid.shape), "build_s": build_s, "compile_s": compile_s,
+            "grid_shape": list(sim.site.grid.shape), "build_s": build_s, "compile_s": compile_s,
             "step_ms": 1e3 * per_step, "dt_s": statistics.median(sim_time),
             "wall_per_sim_s": per_step / statistics.median(sim_time),
             "dem_steps_per_step": dem_steps / (steps * repeats),

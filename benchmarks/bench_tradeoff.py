@@ -86,9 +86,8 @@ class Probe:
         self.stamps: list[tuple[float, float]] = []
         self.z_spinup = None
         self.arrival = math.nan
-        grid = sim.geometry.grid
-        from taichi_driftwood.config.geometry import pier_centre
-        centres = np.array([pier_centre(grid, p) for p in scene.pier])
+        grid = sim.site.grid
+        centres = np.array([pier.centre for pier in sim.site.piers])
         s_piers = float(np.mean([p.s for p in scene.pier]))
         self.tangent = np.asarray(grid.tangent_at(s_piers))
         self.normal = np.array([-self.tangent[1], self.tangent[0]])
@@ -140,8 +139,8 @@ def run_member(spec: dict) -> dict:
     state = sim.flow.get_state()
     out = {"label": spec["label"], "seed": spec["seed"], "with_logs": spec["with_logs"], "status": status,
            "simulated_s": duration, "build_s": built - start, "run_wall_s": end - built,
-           "steps": sim.clock.iteration, "cells": int(np.prod(sim.geometry.grid.shape)),
-           "grid_shape": list(sim.geometry.grid.shape),
+           "steps": sim.clock.iteration, "cells": int(np.prod(sim.site.grid.shape)),
+           "grid_shape": list(sim.site.grid.shape),
            "wall_per_sim_s_flow": probe.rate(min(WARM_SIM_S, 0.25 * release), release),
            "wall_per_sim_s_logs": math.nan, "z_s_end": state["z_s"], "h_end": state["h"],
            "z_s_spinup": probe.z_spinup}
@@ -174,13 +173,14 @@ def _stats(values) -> dict:
 
 def summarise(configs: list[dict], results: list[dict]) -> list[dict]:
     from taichi_driftwood.analysis import dam_up
-    from taichi_driftwood.config import Scene, make_geometry
+    from taichi_driftwood.build import validate
+    from taichi_driftwood.config import Scene
     flow_runs = {r["flow_key"]: r for r in results if not r["with_logs"]}
     rows, grids = [], {}
     for cfg in configs:
         runs = sorted((r for r in results if r["with_logs"] and r["label"] == cfg["label"]), key=lambda r: r["seed"])
         scene = Scene.from_dict(cfg["raw"])
-        grid = make_geometry(scene).grid
+        grid = validate(scene).grid
         grids[cfg["label"]] = grid
         s_piers = float(np.mean([p.s for p in scene.pier]))
         base = flow_runs.get(cfg["flow_key"])

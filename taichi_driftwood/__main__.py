@@ -34,6 +34,8 @@ class UserError(Exception):
 
 
 def _load_scene(args):
+    """(scene, site): the scene file read with the command line's overrides, and checked whole."""
+    from .build import validate
     from .config import Scene, SceneError, find_scene
     overrides = {}
     if getattr(args, "duration", None) is not None:
@@ -44,7 +46,8 @@ def _load_scene(args):
     if runtime:
         overrides["runtime"] = runtime
     try:
-        return Scene.from_toml(find_scene(args.scene), overrides=overrides)
+        scene = Scene.from_toml(find_scene(args.scene), overrides=overrides)
+        return scene, validate(scene)
     except SceneError as err:
         raise UserError(str(err)) from None
 
@@ -70,9 +73,8 @@ def _add_run_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_check(args) -> int:
-    scene = _load_scene(args)
-    from .config import make_geometry
-    grid = make_geometry(scene).grid
+    scene, site = _load_scene(args)
+    grid = site.grid
     logs = f", {scene.logs.count} logs" if scene.has_logs else ", no logs"
     print(f"{scene.name}: valid ({grid.ni} x {grid.nj} cells, {len(scene.pier)} piers, "
           f"{len(scene.forest)} forest patches{logs}, {scene.run.duration:g} s)")
@@ -95,7 +97,7 @@ def _check_restart(args, scene, path) -> None:
 
 
 def cmd_run(args) -> int:
-    scene = _load_scene(args)
+    scene, site = _load_scene(args)
     from .output.hdf5 import ResultExists, check_writable, result_path
     path = result_path(args.out, scene.name)
     if args.restart:
@@ -112,7 +114,7 @@ def cmd_run(args) -> int:
     from .build import add_output, build_simulation
     from .checkpoint import CheckpointError, checkpoint_path, restore_checkpoint, save_checkpoint
     from .simulation import IterationInterval, ProgressBar, RunInterrupted, SimulationAborted
-    sim = build_simulation(scene)
+    sim = build_simulation(scene, site=site)
     result = add_output(sim, args.out, overwrite=args.overwrite, resume=bool(args.restart))
     if args.restart:
         try:

@@ -157,10 +157,10 @@ class Simulation:
     guard is installed as ``callbacks["guard"]`` (remove it to run unguarded).
     """
 
-    def __init__(self, flow, logs=None, coupling=None, *, name: str = "simulation", scene=None, geometry=None,
+    def __init__(self, flow, logs=None, coupling=None, *, name: str = "simulation", scene=None, site=None,
                  dt_max: float = math.inf, guard_interval: int = 1):
         self.flow, self.logs, self.coupling = flow, logs, coupling
-        self.name, self.scene, self.geometry = name, scene, geometry
+        self.name, self.scene, self.site = name, scene, site
         self.dt_max = dt_max
         self.clock = Clock(time=float(getattr(flow, "time", 0.0)))
         self.stop_time: float | None = None

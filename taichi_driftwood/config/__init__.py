@@ -1,16 +1,17 @@
-"""Scene configuration: TOML -> frozen, validated sections (docs/scenes.md documents every key).
+"""Scene configuration: TOML -> frozen sections, each key and section checked (docs/scenes.md documents
+every key). Data only: this package imports nothing of taichi_driftwood but :mod:`taichi_driftwood.kinds`;
+the rules across sections and against the channel are checked by :func:`taichi_driftwood.build.validate`.
 
->>> scene = Scene.from_toml("taichi_driftwood/scenes/straight_uniform.toml")  # doctest: +SKIP
+>>> scene = Scene.from_toml(find_scene("straight_uniform"))  # doctest: +SKIP
 """
 
 from .errors import SceneError
-from .geometry import Geometry, make_geometry
 from .scene import SCENES_DIR, Scene, find_scene
 from .sections import (BedConfig, BoundariesConfig, BoundaryConfig, DemConfig, FlowConfig, ForestConfig, GridConfig,
                        InitialConfig, LogsConfig, NumericsConfig, OutputConfig, PierConfig, PointBarConfig,
                        ReleaseConfig, RunConfig, RuntimeConfig, SceneInfo)
 
-__all__ = ["SceneError", "Scene", "find_scene", "SCENES_DIR", "Geometry", "make_geometry", "BedConfig",
+__all__ = ["SceneError", "Scene", "find_scene", "SCENES_DIR", "BedConfig",
            "BoundariesConfig", "BoundaryConfig", "DemConfig", "FlowConfig", "ForestConfig", "GridConfig",
            "InitialConfig", "LogsConfig", "NumericsConfig", "OutputConfig", "PierConfig", "PointBarConfig",
            "ReleaseConfig", "RunConfig", "RuntimeConfig", "SceneInfo"]

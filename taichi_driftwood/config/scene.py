@@ -1,8 +1,9 @@
 """A scene: the whole description of a run, read from TOML (or a dict) into frozen, validated sections.
 
-Validation happens here, before anything is compiled: each key's type and range (spec.parse_section),
-each section's own rules (``check`` methods in sections.py), then the rules across sections and against
-the channel geometry (consistency.py). Every failure is a :class:`SceneError` of one line.
+Checked here, before anything is compiled: each key's type and range (spec.parse_section) and each
+section's own rules (``check`` methods in sections.py). The rules across sections and against the
+channel geometry need the grid: :func:`taichi_driftwood.build.validate` checks them (``check``, ``run``
+and the builder call it). Every failure is a :class:`SceneError` of one line.
 """
 
 from __future__ import annotations
@@ -59,20 +60,18 @@ class Scene:
     @classmethod
     def from_dict(cls, raw: dict, base_dir: str | Path | None = None, overrides: dict | None = None,
                   source_text: str | None = None, source_path: str | None = None) -> Scene:
-        """Validate a scene given as nested dicts (the TOML structure). Relative file names are taken
-        from ``base_dir`` (default: the working directory); ``overrides`` replace keys (CLI flags)."""
+        """A scene given as nested dicts (the TOML structure), each key and section checked. Relative file
+        names are taken from ``base_dir`` (default: the working directory); ``overrides`` replace keys
+        (CLI flags)."""
         raw = apply_preset(_merged(raw if isinstance(raw, dict) else {}, overrides or {}))
         scene = parse_section(cls, raw, "")
         scene = _resolve_files(scene, Path(base_dir) if base_dir is not None else Path.cwd())
-        scene = dataclasses.replace(scene, output=_resolve_intervals(scene), source_text=source_text,
-                                    source_path=source_path)
-        from .consistency import check_consistency
-        check_consistency(scene)
-        return scene
+        return dataclasses.replace(scene, output=_resolve_intervals(scene), source_text=source_text,
+                                   source_path=source_path)
 
     @classmethod
     def from_toml(cls, path: str | Path, overrides: dict | None = None) -> Scene:
-        """Read and validate a scene file; ``[scene] name`` defaults to the file's stem."""
+        """Read a scene file, each key and section checked; ``[scene] name`` defaults to the file's stem."""
         path = Path(path)
         try:
             text = path.read_text(encoding="utf-8")
@@ -108,7 +107,7 @@ class Scene:
         return header + dumps(self.to_dict())
 
     def replace(self, **sections) -> Scene:
-        """A copy with whole sections replaced, validated again (e.g. ``scene.replace(run=RunConfig(60.0))``)."""
+        """A copy with whole sections replaced, checked again (e.g. ``scene.replace(run=RunConfig(60.0))``)."""
         return Scene.from_dict(_merged(self.to_dict(), {k: _as_dict(v) for k, v in sections.items()}))
 
 

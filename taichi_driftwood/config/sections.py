@@ -1,7 +1,7 @@
 """The sections of a scene file, one frozen dataclass each; every key documents itself (see spec.key).
 
 Checks that need one section only live in the section's ``check``; checks across sections and
-against the channel geometry live in :mod:`taichi_driftwood.config.consistency`.
+against the channel geometry live in :mod:`taichi_driftwood.build.validate`.
 """
 
 from __future__ import annotations
@@ -210,6 +210,10 @@ class BoundariesConfig:
 
     def side(self, name: str) -> BoundaryConfig:
         return getattr(self, name)
+
+    def inflow_discharge(self, t: float = 0.0) -> float:
+        """Total inflow discharge [m3/s] over all inflow sides at time t."""
+        return sum(self.side(s).discharge_at(t) for s in SIDES if self.side(s).kind == BoundaryKind.INFLOW_DISCHARGE)
 
 
 @dataclass(frozen=True, kw_only=True)

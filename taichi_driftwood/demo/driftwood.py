@@ -81,10 +81,9 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
     coupled run ends early, it runs here afterwards."""
     from .. import runtime
     from ..analysis import dam_up
-    from ..build import add_output, build_simulation
-    from ..config import make_geometry
+    from ..build import add_output, build_simulation, validate
     from ..output.figures import accumulation_figure, profile_figure
-    from ..output.render import TopViewRenderer, scene_obstacles, write_gif
+    from ..output.render import TopViewRenderer, site_obstacles, write_gif
     from ..simulation import IterationInterval, ProgressBar, SimulationAborted, TimeInterval
 
     wall0 = time.perf_counter()
@@ -92,14 +91,14 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
     if parallel_reference and cores_available() >= 2:
         settings = runtime.active()
         reference = ReferenceRun(scene, scene.run.duration, settings["arch"], settings["precision"])
-    geometry = make_geometry(scene)
-    grid = geometry.grid
-    sim = build_simulation(scene, geometry=geometry)
+    site = validate(scene)
+    grid = site.grid
+    sim = build_simulation(scene, site=site)
     flow, logs, coupling, tracker = sim.flow, sim.logs, sim.coupling, sim.accumulation
     monitor = sim.callbacks["logs"].func
     result = add_output(sim, out_dir, overwrite=True, checkpoints=False)
 
-    renderer = TopViewRenderer(grid, scene_obstacles(scene, grid), field="speed", vmax=5.0)
+    renderer = TopViewRenderer(grid, site_obstacles(site), field="speed", vmax=5.0)
     frames = []
 
     def capture(s):
@@ -137,7 +136,7 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
     elif reference is not None:
         reference.cancel()
     if z_without is None:
-        z_without = reference_surface(scene, geometry, sim.clock.time)
+        z_without = reference_surface(scene, site, sim.clock.time)
     s_piers = float(np.mean([p.s for p in scene.pier if p.s is not None] or [grid.length / 2]))
     profile_eta = 0.3 if scene.name == "bend" else 0.9  # between piers 1 and 2; or pier 4 and the inner bank
     profile_figure(out_dir / "profiles.png", grid, z_with, z_without, profile_eta, s_piers - 10.0,

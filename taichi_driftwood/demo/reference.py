@@ -16,10 +16,10 @@ import signal
 import numpy as np
 
 
-def reference_surface(scene, geometry, until: float) -> np.ndarray:
+def reference_surface(scene, site, until: float) -> np.ndarray:
     """z_s at time ``until`` of the same run without logs (the baseline of the dam-up)."""
     from ..build import build_simulation
-    sim = build_simulation(scene, geometry=geometry, with_logs=False)
+    sim = build_simulation(scene, site=site, with_logs=False)
     sim.run(until=until)
     return sim.flow.get_state()["z_s"]
 
@@ -37,10 +37,11 @@ def _reference_worker(scene_text: str, until: float, arch: str, precision: str, 
         from .. import hide_taichi_banner
         hide_taichi_banner()  # the parent says what runs: nothing of Taichi's on stdout from here
         from .. import runtime
-        from ..config import Scene, make_geometry
+        from ..build import validate
+        from ..config import Scene
         runtime.init(arch, precision, 1, quiet=True)
         scene = Scene.from_text(scene_text)
-        pipe.send(("ok", reference_surface(scene, make_geometry(scene), until)))
+        pipe.send(("ok", reference_surface(scene, validate(scene), until)))
     except Exception as err:  # reported by the parent, which then runs the reference itself
         pipe.send(("error", f"{type(err).__name__}: {err}"))
     finally:

@@ -82,11 +82,11 @@ class HDF5Result:
     checkpoint was written (rows written after it, before a crash, are written again identically).
     """
 
-    def __init__(self, path: str | Path, geometry, scene=None, fields=SNAPSHOT_FIELDS, overwrite: bool = False,
+    def __init__(self, path: str | Path, site, scene=None, fields=SNAPSHOT_FIELDS, overwrite: bool = False,
                  dtype=np.float64, xdmf: bool = True, attrs: dict | None = None, resume: bool = False):
         self.path = Path(path)
         self.fields = tuple(fields)
-        self.geometry = geometry
+        self.site = site
         self._volume0 = None
         self.xdmf_path = self.path.with_suffix(".xdmf") if xdmf else None
         if resume:
@@ -94,7 +94,7 @@ class HDF5Result:
             return
         check_writable(self.path, overwrite)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        grid = geometry.grid
+        grid = site.grid
         self.file = h5py.File(self.path, "w")
         f = self.file
         f.attrs["schema_version"] = SCHEMA_VERSION
@@ -111,10 +111,10 @@ class HDF5Result:
         g.attrs["ni"], g.attrs["nj"] = grid.ni, grid.nj
         for name, value, unit, meaning in (
                 ("x_node", grid.x_node, "m", "node x (ni+1, nj+1)"), ("y_node", grid.y_node, "m", "node y (ni+1, nj+1)"),
-                ("z_node", node_average(geometry.z_bed), "m", "bed elevation averaged to the nodes (ni+1, nj+1)"),
+                ("z_node", node_average(site.z_bed), "m", "bed elevation averaged to the nodes (ni+1, nj+1)"),
                 ("x_cell", grid.x_cell, "m", "cell centroid x (ni, nj)"), ("y_cell", grid.y_cell, "m", "cell centroid y"),
-                ("z_bed", geometry.z_bed, "m", "bed elevation at cell centres"), ("area", grid.area_cell, "m2", "cell area"),
-                ("manning", geometry.manning, "s/m^(1/3)", "Manning n per cell"),
+                ("z_bed", site.z_bed, "m", "bed elevation at cell centres"), ("area", grid.area_cell, "m2", "cell area"),
+                ("manning", site.manning, "s/m^(1/3)", "Manning n per cell"),
                 ("s_cell", grid.s_cell, "m", "centreline distance of cell row i (ni,)")):
             ds = g.create_dataset(name, data=np.asarray(value, dtype=np.float64))
             ds.attrs["unit"], ds.attrs["meaning"] = unit, meaning
@@ -213,7 +213,7 @@ class HDF5Result:
             return
         from .xdmf import write_xdmf
         if self.file is not None:
-            write_xdmf(self.xdmf_path, self.path.name, self.geometry.grid.shape, self.fields, self.snapshot_count,
+            write_xdmf(self.xdmf_path, self.path.name, self.site.grid.shape, self.fields, self.snapshot_count,
                        self.file["snapshots/time"][:], self.file[f"snapshots/{self.fields[0]}"].dtype.itemsize)
 
 

@@ -142,23 +142,17 @@ def pier_outline(centre, diameter=None, length=None, width=None, angle_deg=0.0, 
     return np.stack([cx + c * corners[:, 0] - s * corners[:, 1], cy + s * corners[:, 0] + c * corners[:, 1]], axis=-1)
 
 
-def scene_obstacles(scene, grid) -> Obstacles2D:
-    """The piers and trees of a scene, as the renderer draws them."""
-    from ..build_logs import pier_heading
-    from ..config.geometry import pier_centre, tree_positions
+def site_obstacles(site) -> Obstacles2D:
+    """The piers and trees of a :class:`~taichi_driftwood.site.Site`, as the renderer draws them."""
     outlines = []
-    for pier in scene.pier:
-        centre = pier_centre(grid, pier)
-        if pier.shape == "circle":
-            outlines.append(pier_outline(centre, diameter=pier.diameter))
+    for pier in site.piers:
+        p = pier.config
+        if p.shape == "circle":
+            outlines.append(pier_outline(pier.centre, diameter=p.diameter))
         else:
-            outlines.append(pier_outline(centre, length=pier.length, width=pier.width,
-                                         angle_deg=np.degrees(pier_heading(grid, pier))))
-    trees = [tree_positions(grid, patch) for patch in scene.forest]
-    centres = np.concatenate(trees) if trees else np.zeros((0, 2))
-    radii = np.concatenate([np.full(len(t), 0.5 * p.diameter) for t, p in zip(trees, scene.forest)]) if trees \
-        else np.zeros(0)
-    return Obstacles2D(outlines, centres, radii)
+            outlines.append(pier_outline(pier.centre, length=p.length, width=p.width,
+                                         angle_deg=np.degrees(pier.heading)))
+    return Obstacles2D(outlines, site.trees, site.tree_radii)
 
 
 def render_result(path: str | Path, png: str | Path, row: int = -1, field: str = "speed",
@@ -166,7 +160,8 @@ def render_result(path: str | Path, png: str | Path, row: int = -1, field: str =
     """Top view of a result file at flow snapshot ``row`` with the log row nearest in time."""
     import h5py
 
-    from ..config import Scene, make_geometry
+    from ..build import validate
+    from ..config import Scene
     with h5py.File(path, "r") as f:
         scene = Scene.from_text(f.attrs["scene"])
         t = float(f["snapshots/time"][row])
@@ -179,8 +174,8 @@ def render_result(path: str | Path, png: str | Path, row: int = -1, field: str =
                     "diameter": g["diameter"][:], "released": g["released"][k].astype(bool),
                     "caught": g["caught_by"][k] >= 0,
                     "retired": g["retired"][k].astype(bool) if "retired" in g else False}
-    grid = make_geometry(scene).grid
-    renderer = TopViewRenderer(grid, scene_obstacles(scene, grid), field=field, vmax=5.0, window=window)
+    site = validate(scene)
+    renderer = TopViewRenderer(site.grid, site_obstacles(site), field=field, vmax=5.0, window=window)
     renderer.image(t, flow, logs).save(png)
     renderer.close()
     return Path(png)

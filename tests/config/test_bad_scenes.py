@@ -9,6 +9,7 @@ import sys
 import numpy as np
 import pytest
 
+from taichi_driftwood.build import validate
 from taichi_driftwood.config import Scene, SceneError, find_scene
 
 if sys.version_info >= (3, 11):
@@ -136,7 +137,7 @@ CASES = [
 @pytest.mark.parametrize("raw, expected", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
 def test_bad_scene_is_refused_with_one_line(raw, expected):
     with pytest.raises(SceneError) as err:
-        Scene.from_dict(raw)
+        validate(Scene.from_dict(raw))
     message = str(err.value)
     assert "\n" not in message
     for part in expected:
@@ -153,14 +154,14 @@ def test_grid_file_with_inverted_cells(tmp_path):
     raw = put(put(base(), "grid", {"kind": "file", "file": "inverted.npz"}), "initial", {"kind": "dry"})
     raw["boundary"] = {}
     with pytest.raises(SceneError, match=r'^grid.file = ".*inverted.npz": grid nodes: 6 inverted or degenerate cells'):
-        Scene.from_dict(raw, base_dir=tmp_path)
+        validate(Scene.from_dict(raw, base_dir=tmp_path))
 
 
 def test_bed_file_of_the_wrong_shape(tmp_path):
     np.savez(tmp_path / "bed.npz", z_bed=np.zeros((3, 3)))
     raw = put(base(), "bed", {"file": "bed.npz", "slope": 0.01})
     with pytest.raises(SceneError, match=r"^bed.file = .*: array 'z_bed' has shape \(3, 3\); the grid needs \(100, 10\)"):
-        Scene.from_dict(raw, base_dir=tmp_path)
+        validate(Scene.from_dict(raw, base_dir=tmp_path))
 
 
 def test_invalid_toml_is_one_line(tmp_path):

@@ -8,8 +8,9 @@ import sys
 import numpy as np
 import pytest
 
-from taichi_driftwood.build_logs import AUTO_MAX_SUBSTEPS, log_shapes, max_substeps
-from taichi_driftwood.config import Scene, SceneError, find_scene, make_geometry
+from taichi_driftwood.build import validate
+from taichi_driftwood.build.params import AUTO_MAX_SUBSTEPS, log_shapes, max_substeps
+from taichi_driftwood.config import Scene, SceneError, find_scene
 from taichi_driftwood.config.presets import PRESET_DOCS, PRESETS, Diameters
 from taichi_driftwood.config.scene import apply_preset
 from taichi_driftwood.logs import stable_dt
@@ -44,7 +45,7 @@ def test_every_preset_validates_on_the_paper_scenes_and_sets_its_values(scene_na
         assert getattr(scene.dem, k) == values["dem"][k], k
     assert scene.runtime.precision == values["runtime"]["precision"]
     assert np.isclose(scene.logs.element_spacing, values["logs"]["element_spacing"].factor * scene.logs.diameter)
-    grid = make_geometry(scene).grid
+    grid = validate(scene).grid
     assert grid.nj == values["grid"]["nj"]
     # the validated scene, every value written out, reads back as the same scene
     assert Scene.from_text(scene.to_toml_text()) == scene
@@ -59,7 +60,7 @@ def test_every_preset_sets_every_knob_and_is_documented(preset):
 @pytest.mark.parametrize("preset", list(PRESETS))
 def test_preset_dem_step_is_below_the_stable_bound_of_the_bend_logs(preset):
     scene = Scene.from_dict(raw_scene("bend", preset))
-    from taichi_driftwood.build_logs import dem_params
+    from taichi_driftwood.build.params import dem_params
     params = dem_params(scene)  # DemParams refuses a dt the bed friction cannot take
     assert scene.dem.dt <= 0.5 * stable_dt(params, list(set(log_shapes(scene))))
 
@@ -69,14 +70,14 @@ def test_balanced_on_bend_gives_the_grid_of_the_former_explicit_scene():
     assert scene.numerics.preset == "balanced"
     assert (scene.grid.ds, scene.grid.nj, scene.grid.aspect) == (5.0, 25, 2.5)
     assert (scene.flow.order, scene.flow.courant, scene.dem.dt, scene.dem.substeps) == (2, 0.45, 5e-4, "auto")
-    grid = make_geometry(scene).grid
+    grid = validate(scene).grid
     assert grid.shape == (101, 25)
     raw = raw_scene("bend")
     raw["grid"].update(ds=5.0, nj=25)  # what bend.toml said before the presets decided it
-    explicit = make_geometry(Scene.from_dict(raw)).grid
+    explicit = validate(Scene.from_dict(raw)).grid
     np.testing.assert_array_equal(grid.x_node, explicit.x_node)
     np.testing.assert_array_equal(grid.y_node, explicit.y_node)
-    assert make_geometry(Scene.from_toml(find_scene("forest"))).grid.shape == (101, 25)
+    assert validate(Scene.from_toml(find_scene("forest"))).grid.shape == (101, 25)
 
 
 def test_scene_keys_win_over_the_preset():
@@ -117,7 +118,7 @@ def test_aspect_derives_the_cell_length():
     raw["grid"].update(aspect=3.0, nj=10)  # width 50 m: cells 5 m across, 15 m along
     scene = Scene.from_dict(raw)
     assert scene.grid.ds == 15.0
-    assert make_geometry(scene).grid.shape == (round(500.0 / 15.0), 10)
+    assert validate(scene).grid.shape == (round(500.0 / 15.0), 10)
 
 
 def test_a_given_ds_wins_over_a_given_aspect():

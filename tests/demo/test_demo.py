@@ -66,14 +66,14 @@ def test_an_unknown_scene_is_refused():
 
 def test_the_reference_run_in_a_second_process_equals_the_one_in_process():
     """The dam-up's baseline computed beside the coupled run is the in-process one, bit for bit."""
-    from taichi_driftwood.config import make_geometry
+    from taichi_driftwood.build import validate
     from taichi_driftwood.demo.driftwood import build
     from taichi_driftwood.demo.reference import ReferenceRun, reference_surface
 
     scene = build("bend", quick=True)
     until = 3.0
     beside = ReferenceRun(scene, until, "cpu", "f64").result()
-    here = reference_surface(scene, make_geometry(scene), until)
+    here = reference_surface(scene, validate(scene), until)
     assert beside.shape == here.shape
     assert np.array_equal(beside, here)
     assert np.isfinite(here).all() and np.ptp(here) > 1.0  # a real surface down the sloping bed

@@ -11,6 +11,9 @@ import copy
 
 import numpy as np
 
+from taichi_driftwood.build import validate
+from taichi_driftwood.config import Scene
+
 G = 9.81        # gravity [m/s2] (FlowParams.g)
 RHO = 1000.0    # water density [kg/m3] (FlowParams.rho, DemParams.rho_w)
 
@@ -93,3 +96,11 @@ def assert_sane(flow) -> None:
 def max_flow_speed(flow) -> float:
     state = flow.get_state()
     return float(np.max(np.hypot(state["u"], state["v"])))
+
+
+def checked_scene(raw: dict) -> Scene:
+    """The scene of ``raw``, checked whole (each key and section, then build.validate's rules across
+    sections and against the channel), as ``check`` and ``run`` check it."""
+    scene = Scene.from_dict(raw)
+    validate(scene)
+    return scene

@@ -16,8 +16,10 @@ import numpy as np
 import pytest
 
 from taichi_driftwood.build import build_flow, build_simulation
-from taichi_driftwood.build_logs import dem_params, obstacles
-from taichi_driftwood.config import Scene, make_geometry
+from taichi_driftwood.build import validate
+from taichi_driftwood.build.logs import obstacles
+from taichi_driftwood.build.params import dem_params
+from taichi_driftwood.config import Scene
 from taichi_driftwood.config.presets import PAPER_CONTACTS, stiffer_contacts
 from taichi_driftwood.coupling import FlowLogCoupler
 from taichi_driftwood.logs import DemFeatures, DemParams, LogShape, LogSystem, Obstacles, reference_log
@@ -25,7 +27,8 @@ from taichi_driftwood.logs.params import stable_dt
 from taichi_driftwood.logs.shapes import A2, A3
 from taichi_driftwood.simulation import Simulation
 
-from extreme_cases import G, RHO, VOLUME_TOLERANCE, Ledger, assert_sane, flow_energy, max_flow_speed, uniform_channel
+from extreme_cases import (G, RHO, VOLUME_TOLERANCE, Ledger, assert_sane, checked_scene, flow_energy, max_flow_speed,
+                           uniform_channel)
 
 D = 0.2  # log (element) diameter [m], the paper's
 
@@ -82,13 +85,13 @@ def _sliding_speed(u_flow, density, p: DemParams):
 
 def _direct_logs(scene, shapes, centroids, angles):
     """Flow, logs and coupling of a scene as build_simulation makes them, but with the logs placed here
-    (build_logs draws them at random; this also lets logs of different wood share one run)."""
-    geometry = make_geometry(scene)
-    flow = build_flow(scene, geometry)
+    (the build places them at random; this also lets logs of different wood share one run)."""
+    site = validate(scene)
+    flow = build_flow(scene, site)
     logs = LogSystem(shapes, np.asarray(centroids, float), np.asarray(angles, float),
-                     obstacles=obstacles(scene, geometry), params=dem_params(scene),
+                     obstacles=obstacles(site), params=dem_params(scene),
                      features=DemFeatures(drag=True, grounding=True, log_contacts=True))
-    return Simulation(flow, logs=logs, coupling=FlowLogCoupler(geometry.grid, flow, logs))
+    return Simulation(flow, logs=logs, coupling=FlowLogCoupler(site.grid, flow, logs))
 
 
 DENSITIES = (300.0, 1200.0)  # [kg/m3]: log 0 and log 1, 5 m apart across the channel
@@ -193,7 +196,7 @@ def _deadline(seconds):
 VALIDATION_TIME = 3.0  # [s] allowed for validating a 5,000-log scene
 
 SLOW_RELEASE_REASON = (
-    "config/consistency.py _check_release_placement runs release.random_cluster at validation. Once it "
+    "build/validate.py places the release (site.random_cluster) at validation. Once it "
     "tested every candidate against every log placed in Python (3.1 s for 100, 75 s for 400 logs); now the "
     "test is vectorised and limited to nearby logs and rows, and the build reuses the placement, but each "
     "candidate still costs about a millisecond of NumPy calls (centreline point and tangent, bank "
@@ -206,7 +209,7 @@ def test_a_scene_of_five_thousand_logs_validates_in_seconds():
                     logs={"count": 5000, "lengths": [LATTICE_LOG.length],
                           "release": {"s_start": 10.0, "s_end": 170.0}})  # 12.5 % of the region
     with _deadline(VALIDATION_TIME):
-        scene = Scene.from_dict(raw)
+        scene = checked_scene(raw)
     assert scene.logs.count == 5000
 
 
@@ -219,12 +222,12 @@ def test_release_puts_every_element_inside_the_banks(width, length, count, seed)
     """Logs longer than the distance from their centre to a bank must not be released through it (the
     release once tested only the unsigned distance of the ends to the bank lines: 9 of these 100 logs,
     and the 6 m log in the 4 m channel, poked through a bank and stayed there)."""
-    from taichi_driftwood.release import random_cluster
+    from taichi_driftwood.site import random_cluster
     raw = log_scene("release", width=width, length=200.0, ds=10.0, nj=5, depth=1.0, speed=1.0,
                     logs={"count": count, "lengths": [length],
                           "release": {"seed": seed, "s_start": 10.0, "s_end": 150.0}})
     scene = Scene.from_dict(raw)
-    grid = make_geometry(scene).grid
+    grid = validate(scene).grid
     rel = scene.logs.release
     pose = random_cluster(grid, [length] * count, D, (rel.s_start, rel.s_end), (rel.eta_from, rel.eta_to), seed)
     offsets = reference_log(LogShape(length, D), DemParams()).offsets
@@ -235,7 +238,7 @@ def test_release_puts_every_element_inside_the_banks(width, length, count, seed)
 
 
 def test_log_longer_than_the_channel_width_wedges_at_a_pier_without_leaving_the_channel():
-    """config/consistency.py refuses only logs longer than the reach: a 12 m log in a 10 m channel is
+    """build/validate.py refuses only logs longer than the reach: a 12 m log in a 10 m channel is
     accepted (one log, built by build_simulation), then placed on the axis at 30 degrees, 15 m above a
     1 m pier 3 m off the axis. It drifts, strikes the pier with its leading end, turns to 56 degrees and
     wedges between the pier and the banks: no element may cross a bank, the contacts stay shallow and
@@ -284,7 +287,7 @@ def _pile_up(contact):
     raw = log_scene("pileup_params", width=WIDTH, length=40.0, ds=4.0, nj=2, depth=1.0, speed=1.0,
                     logs={"count": 1, "lengths": [SHAPE.length], "release": {"s_start": 5.0, "s_end": 10.0}},
                     dem=contact)
-    params = dem_params(Scene.from_dict(raw))  # the scene accepts the stiff contact law and its step
+    params = dem_params(checked_scene(raw))  # the scene accepts the stiff contact law and its step
     assert (params.k_n, params.k_s, params.dt) == (contact["k_n"], contact["k_s"], contact["dt"])
     assert params.dt <= stable_dt(params, [SHAPE])
     centroids = _packed()

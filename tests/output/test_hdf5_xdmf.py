@@ -39,7 +39,7 @@ def test_snapshots_land_exactly_on_the_schedule(scene, result):
     assert np.array_equal(snaps["time"], expected)  # exact: steps are shortened to land on them
     assert sim.clock.time == DURATION
     for name in scene.output.fields:
-        assert snaps[name].shape == (len(expected), *sim.geometry.grid.shape)
+        assert snaps[name].shape == (len(expected), *sim.site.grid.shape)
         assert np.all(np.isfinite(snaps[name]))
 
 
@@ -52,8 +52,8 @@ def test_layout_attributes_and_volume_balance(scene, result):
         assert f["run_status"][0] == STATUS["finished"]
         g = f["grid"]
         assert g["x_node"].shape == (g.attrs["ni"] + 1, g.attrs["nj"] + 1)
-        assert np.allclose(g["z_bed"][:], sim.geometry.z_bed)
-        assert np.isclose(g["area"][:].sum(), sim.geometry.grid.total_area())
+        assert np.allclose(g["z_bed"][:], sim.site.z_bed)
+        assert np.isclose(g["area"][:].sum(), sim.site.grid.total_area())
         d = f["diagnostics"]
         assert len(d["time"]) == len(f["snapshots/time"])
         volume = d["volume"][:]
@@ -66,7 +66,7 @@ def test_existing_result_is_never_overwritten_unasked(scene, result):
     path, sim = result
     before = path.read_bytes()
     with pytest.raises(ResultExists, match="exists; pass --overwrite"):
-        HDF5Result(path, sim.geometry, scene=scene)
+        HDF5Result(path, sim.site, scene=scene)
     assert path.read_bytes() == before
 
 
@@ -95,7 +95,7 @@ def test_xdmf_is_well_formed_and_points_at_existing_datasets(result):
     with h5py.File(path, "r") as f:
         times = f["snapshots/time"][:]
         assert [float(g.find("Time").get("Value")) for g in grids] == list(times)
-        ni, nj = sim.geometry.grid.shape
+        ni, nj = sim.site.grid.shape
         for g in grids:
             assert g.find("Topology").get("TopologyType") == "2DSMesh"
             assert g.find("Topology").get("Dimensions") == f"{ni + 1} {nj + 1}"

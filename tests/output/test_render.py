@@ -3,15 +3,16 @@
 import numpy as np
 from matplotlib.colors import to_rgb
 
-from taichi_driftwood.config import make_geometry
+from taichi_driftwood.build import validate
 from taichi_driftwood.demo.driftwood import build
-from taichi_driftwood.output.render import LOG_CAUGHT, TopViewRenderer, scene_obstacles
+from taichi_driftwood.output.render import LOG_CAUGHT, TopViewRenderer, site_obstacles
 
 
 def test_a_gif_frame_keeps_the_colours_of_the_picture():
     scene = build("forest", quick=True)
-    grid = make_geometry(scene).grid
-    renderer = TopViewRenderer(grid, scene_obstacles(scene, grid), field="speed", vmax=5.0)
+    site = validate(scene)
+    grid = site.grid
+    renderer = TopViewRenderer(grid, site_obstacles(site), field="speed", vmax=5.0)
     shape = grid.shape
     flow = {"u": np.linspace(0.0, 5.0, shape[0])[:, None] * np.ones(shape), "v": np.zeros(shape),
             "h": np.ones(shape)}

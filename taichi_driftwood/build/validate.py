@@ -1,27 +1,35 @@
-"""Rules across sections and against the channel: piers and trees inside it, logs that fit, water where
-logs are released, a slope where normal depth needs one. Runs on the NumPy geometry, before any Taichi
-field exists.
+"""The whole scene check, before anything is compiled: the rules across sections and against the
+channel (piers and trees inside it, logs that fit, water where logs are released, a slope where
+normal depth needs one), checked while the :class:`~taichi_driftwood.site.Site` is laid out. Used by
+``check``, ``run`` and the builder; :meth:`Scene.from_toml` checks each key and section alone.
 """
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
-from .errors import SceneError
-from .geometry import cell_of_point, distance_to_polyline, make_geometry, pier_centre, tree_density_cell
-from .sections import SIDES
+from ..config import SceneError
+from ..grid import cell_of_point, distance_to_polyline
+from ..kinds import SIDES
+from ..logs.params import STACK_CONTACTS, DemParams, stable_dt
+from ..site import ReleaseError, Site, ground, place_patch, place_pier, random_cluster, read_cell_array, \
+    tree_density_cell
+from .params import dem_params, log_shapes
 
 RELEASE_PACKING_LIMIT = 0.3  # largest fraction of the release region the logs' plan area may cover
 
 
-def check_consistency(scene) -> None:
-    geo = make_geometry(scene)
+def validate(scene) -> Site:
+    """The scene's Site, laid out and checked; a scene that breaks a rule raises SceneError (one line)."""
+    grid, z_bed, manning = ground(scene)
     _check_boundaries(scene)
-    _check_initial(scene, geo)
-    _check_piers(scene, geo.grid)
-    _check_forest(scene, geo.grid)
-    if scene.logs is not None:
-        _check_logs(scene, geo)
+    _check_initial(scene, grid)
+    piers = _placed_piers(scene, grid)
+    forest = _placed_forest(scene, grid)
+    release = _checked_logs(scene, grid, z_bed) if scene.logs is not None else None
+    return Site(grid, z_bed, manning, piers, forest, release)
 
 
 def _check_boundaries(scene) -> None:
@@ -32,13 +40,7 @@ def _check_boundaries(scene) -> None:
                              f"required: normal depth needs a slope > 0 and bed.slope = {scene.bed.slope:g}")
 
 
-def inflow_discharge(scene, t: float = 0.0) -> float:
-    """Total inflow discharge [m3/s] over all inflow sides at time t."""
-    return sum(scene.boundary.side(s).discharge_at(t) for s in SIDES
-               if scene.boundary.side(s).kind == "inflow_discharge")
-
-
-def _check_initial(scene, geo) -> None:
+def _check_initial(scene, grid) -> None:
     init = scene.initial
     if init.kind == "uniform":
         if init.discharge is None and not any(scene.boundary.side(s).kind == "inflow_discharge" for s in SIDES):
@@ -47,9 +49,8 @@ def _check_initial(scene, geo) -> None:
         if not scene.bed.slope > 0:
             raise SceneError("initial.kind", "uniform", f"uniform (normal-depth) flow needs bed.slope > 0, got {scene.bed.slope:g}")
     if init.kind == "file":
-        from .geometry import _cell_array
         for name in ("h", "u", "v"):
-            a = _cell_array(init.file, (name,), "initial.file", geo.grid.shape)
+            a = read_cell_array(init.file, (name,), "initial.file", grid.shape)
             if name == "h" and np.any(a < 0):
                 raise SceneError("initial.file", init.file, "array 'h' holds negative depths")
 
@@ -62,16 +63,17 @@ def _check_same_drag_coefficient(items, name: str) -> None:
                                                          f"({items[0].C_D:g}); different values are not supported yet")
 
 
-def _check_piers(scene, grid) -> None:
+def _placed_piers(scene, grid) -> tuple:
     _check_same_drag_coefficient(scene.pier, "pier")
-    centres = []
+    placed = []
     banks = [grid.bank("eta_min"), grid.bank("eta_max")]
     sections = [grid.section("xi_min"), grid.section("xi_max")]
     for k, pier in enumerate(scene.pier):
         at = f"pier[{k + 1}]"
         if pier.s is not None and pier.s > grid.length:
             raise SceneError(f"{at}.s", pier.s, f"beyond the outlet; allowed 0 <= s <= {grid.length:.6g} m")
-        x, y = pier_centre(grid, pier)
+        placed_pier = place_pier(grid, pier)
+        x, y = placed_pier.centre
         if cell_of_point(grid, x, y) is None:
             raise SceneError(f"{at}.x", [round(x, 3), round(y, 3)], "the pier's centre (x, y) lies outside the channel")
         clearance = min(distance_to_polyline(p, x, y) for p in banks + sections)
@@ -80,13 +82,14 @@ def _check_piers(scene, grid) -> None:
             value = pier.eta if pier.eta is not None else [pier.x, pier.y]
             raise SceneError(where, value, f"the pier reaches out of the channel: its centre is {clearance:.3g} m from "
                                            f"the bank or section, its half-size {pier.half_extent:.3g} m")
-        for m, (other, r_other) in enumerate(centres):
-            if np.hypot(*(other - (x, y))) < pier.half_extent + r_other:
+        for m, other in enumerate(placed):
+            if np.hypot(*(other.centre - (x, y))) < pier.half_extent + other.half_extent:
                 raise SceneError(at, None, f"overlaps pier[{m + 1}]")
-        centres.append((np.array([x, y]), pier.half_extent))
+        placed.append(placed_pier)
+    return tuple(placed)
 
 
-def _check_forest(scene, grid) -> None:
+def _placed_forest(scene, grid) -> tuple:
     _check_same_drag_coefficient(scene.forest, "forest")
     for k, patch in enumerate(scene.forest):
         at = f"forest[{k + 1}]"
@@ -94,10 +97,12 @@ def _check_forest(scene, grid) -> None:
             raise SceneError(f"{at}.s_end", patch.s_end, f"beyond the outlet; allowed s_end <= {grid.length:.6g} m")
         if not np.any(tree_density_cell(grid, [patch]) > 0):
             raise SceneError(at, None, "the patch holds no cell centre; widen it or refine the grid")
+    return tuple(place_patch(grid, patch) for patch in scene.forest)
 
 
-def _check_logs(scene, geo) -> None:
-    logs, grid = scene.logs, geo.grid
+def _checked_logs(scene, grid, z_bed):
+    """The seeded release poses of the logs, once the logs, their release and the DEM step are checked."""
+    logs = scene.logs
     rel = logs.release
     for k, length in enumerate(logs.lengths):
         if length >= grid.length:
@@ -112,7 +117,7 @@ def _check_logs(scene, geo) -> None:
         raise SceneError("logs.count", logs.count,
                          f"the logs cover {plan / region:.0%} of the release region ({region:.4g} m2); allowed at most "
                          f"{RELEASE_PACKING_LIMIT:.0%}: enlarge logs.release or release fewer logs")
-    _check_release_placement(scene, grid)
+    poses = _placed_release(scene, grid)
     _check_dem_step(scene)
     if scene.initial.kind == "dry" and rel.start == 0 and logs.count:
         raise SceneError("logs.release.start", rel.start,
@@ -121,20 +126,21 @@ def _check_logs(scene, geo) -> None:
         s = grid.s_cell[:, None]
         eta = grid.eta_fraction_cell
         inside = (s >= rel.s_start) & (s <= rel.s_end) & (eta >= rel.eta_from) & (eta <= rel.eta_to)
-        dry = inside & (geo.z_bed >= scene.initial.level - logs.diameter)
+        dry = inside & (z_bed >= scene.initial.level - logs.diameter)
         if rel.start == 0 and np.any(dry):
             raise SceneError("logs.release", None, f"{int(dry.sum())} cells of the release region are dry or shallower "
                                                    f"than the log diameter at t = 0 (initial.level = "
                                                    f"{scene.initial.level:g} m)")
+    return poses
 
 
-def _check_release_placement(scene, grid) -> None:
-    """The seeded release places every log clear of the others and of the banks (the packing check
-    above is necessary, not sufficient): place them now, with NumPy, rather than after compiling."""
-    from ..build_logs import release_pose
-    from ..release import ReleaseError
+def _placed_release(scene, grid):
+    """The seeded release: every log placed clear of the others and of the banks (the packing check
+    above is necessary, not sufficient), with NumPy, before anything is compiled."""
+    logs, release = scene.logs, scene.logs.release
     try:
-        release_pose(scene, grid)
+        return random_cluster(grid, [logs.length_of(k) for k in range(logs.count)], logs.diameter,
+                              (release.s_start, release.s_end), (release.eta_from, release.eta_to), seed=release.seed)
     except ReleaseError as err:
         raise SceneError("logs.release", None, str(err).removeprefix("logs.release: ")) from None
 
@@ -143,10 +149,6 @@ def _check_dem_step(scene) -> None:
     """dem.dt within the bed friction's stable bound and the contact law's for a jam's stiffest mode, a
     stack of logs side by side, of the lightest element (logs/params.py: above it the bend's jam was
     measured to jitter and not come to rest; docs/logs.md, Time step)."""
-    import dataclasses
-
-    from ..build_logs import dem_params, log_shapes
-    from ..logs.params import STACK_CONTACTS, DemParams, stable_dt
     friction = DemParams.bed_slip_speed / (DemParams.mu_bed * DemParams.g)  # the bed friction's own bound
     params = dem_params(dataclasses.replace(scene, dem=dataclasses.replace(scene.dem, dt=min(scene.dem.dt, friction))))
     bound = stable_dt(params, list(set(log_shapes(scene))), contacts=STACK_CONTACTS)

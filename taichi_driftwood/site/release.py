@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config.geometry import cell_of_point, distance_to_polyline
+from ..grid import cell_of_point, distance_to_polyline
 
 MAX_TRIES_PER_LOG = 2000
 

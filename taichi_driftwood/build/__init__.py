@@ -1,0 +1,7 @@
+"""Scene -> a ready Simulation: :func:`validate` lays out and checks the Site, :func:`build_simulation`
+builds the flow, the logs and their coupling from it, :func:`add_output` adds the result writers."""
+
+from .simulation import LOG_MONITOR_INTERVAL, add_output, build_flow, build_simulation
+from .validate import validate
+
+__all__ = ["validate", "build_simulation", "build_flow", "add_output", "LOG_MONITOR_INTERVAL"]

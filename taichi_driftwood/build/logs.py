@@ -1,0 +1,63 @@
+"""The log half of a build: the LogSystem with its obstacles (the site's piers, trees and banks), its
+coupling to the flow, and the catchers the accumulation bookkeeping watches.
+
+A pier or a forest patch is declared once in the scene and placed once on the Site; the flow's drag
+cells (F_b, F_v of Eq. 17), the DEM obstacles and the catchers here, and the renderer's outlines are
+all derived from the same placed object.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..analysis import AccumulationTracker, Catcher
+from ..coupling import FlowLogCoupler
+from ..logs import DemFeatures, LogSystem, Obstacles
+from ..site import Site
+from .params import dem_params, log_shapes, max_substeps
+
+
+def obstacles(site: Site) -> Obstacles:
+    circles, rectangles = [], []
+    for pier in site.piers:
+        x, y = pier.centre
+        p = pier.config
+        if p.shape == "circle":
+            circles.append([x, y, 0.5 * p.diameter])
+        else:
+            rectangles.append([x, y, 0.5 * p.length, 0.5 * p.width, pier.heading])
+    for patch in site.forest:
+        for x, y in patch.trees:
+            circles.append([x, y, 0.5 * patch.config.diameter])
+    grid = site.grid
+    return Obstacles(circles=np.array(circles).reshape(-1, 3), rectangles=np.array(rectangles).reshape(-1, 5),
+                     left_bank=grid.bank("eta_max"), right_bank=grid.bank("eta_min"))
+
+
+def catchers(site: Site) -> list[Catcher]:
+    """'pier 1' .. 'pier N' in scene order (the paper numbers them from the outer bank), then 'forest'."""
+    out = []
+    for k, pier in enumerate(site.piers):
+        centre = np.asarray(pier.centre)[None, :]
+        p = pier.config
+        if p.shape == "circle":
+            out.append(Catcher(f"pier {k + 1}", centre, radii=np.array([0.5 * p.diameter])))
+        else:
+            out.append(Catcher(f"pier {k + 1}", centre, half_size=(0.5 * p.length, 0.5 * p.width),
+                               angle_deg=math.degrees(pier.heading)))
+    if site.forest:
+        out.append(Catcher("forest", site.trees, radii=site.tree_radii))
+    return out
+
+
+def build_logs(scene, site: Site, flow):
+    """(LogSystem, FlowLogCoupler, AccumulationTracker) for a scene with [logs]."""
+    pose = site.release
+    features = DemFeatures(drag=True, grounding=True, log_contacts=True)
+    logs = LogSystem(log_shapes(scene), pose.centroid, pose.angle, obstacles=obstacles(site), params=dem_params(scene),
+                     features=features)
+    coupling = FlowLogCoupler(site.grid, flow, logs, max_substeps=max_substeps(scene), start_time=scene.logs.release.start)
+    tracker = AccumulationTracker(catchers(site), logs.n_logs)
+    return logs, coupling, tracker

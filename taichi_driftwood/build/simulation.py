@@ -1,0 +1,80 @@
+"""The one builder: a :class:`~taichi_driftwood.config.Scene` -> a ready :class:`Simulation`.
+
+The CLI, the demos, the tests and the benchmarks all build through here, so a parameter lives in the
+scene file and nowhere else. Order: the Site (validate: NumPy grid, bed, roughness, piers and trees,
+release poses, every rule checked) -> flow solver with its boundaries and drag -> initial state ->
+logs and coupling (when the scene has logs) -> Simulation. Output writers are added by
+:func:`add_output`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..analysis.log_guard import LogGuard
+from ..analysis.monitor import LogMonitor
+from ..checkpoint import Checkpointer, checkpoint_path
+from ..config import Scene
+from ..flow import FlowSolver
+from ..output.hdf5 import HDF5Result, result_path
+from ..output.logs_hdf5 import LogWriter
+from ..runtime import active
+from ..simulation import Simulation, TimeInterval
+from ..site import Site
+from .logs import build_logs
+from .params import boundary_specs, flow_drag, flow_params, initial_state
+from .validate import validate
+
+
+def build_flow(scene: Scene, site: Site) -> FlowSolver:
+    flow = FlowSolver(site.grid, site.z_bed, site.manning, flow_params(scene),
+                      boundaries=boundary_specs(scene), drag=flow_drag(scene, site))
+    flow.set_state(*initial_state(scene, site), time=0.0)
+    return flow
+
+
+LOG_MONITOR_INTERVAL = 1.0  # simulated seconds between accumulation checks (and /logs rows) [s]
+
+
+def build_simulation(scene: Scene, *, site: Site | None = None, with_logs: bool = True) -> Simulation:
+    """Everything a scene describes, ready to run (Taichi must be initialised: runtime.init).
+
+    ``site``: the scene's :func:`validate` result, when the caller has it already (else it is
+    validated here). A scene with logs also gets the log monitor (accumulation bookkeeping) as
+    ``callbacks["logs"]``; ``sim.accumulation`` is its tracker.
+    """
+    site = site if site is not None else validate(scene)
+    flow = build_flow(scene, site)
+    logs = coupling = tracker = None
+    if with_logs and scene.has_logs:
+        logs, coupling, tracker = build_logs(scene, site, flow)
+    sim = Simulation(flow, logs=logs, coupling=coupling, name=scene.name, scene=scene, site=site)
+    sim.accumulation = tracker
+    if logs is not None:
+        lengths = [scene.logs.length_of(k) for k in range(logs.n_logs)]
+        monitor = LogMonitor(logs, coupling, tracker, lengths, [scene.logs.diameter] * logs.n_logs)
+        sim.add_callback("logs", monitor, TimeInterval(LOG_MONITOR_INTERVAL))
+        sim.add_callback("log_guard", LogGuard(monitor, scene.dem.overlap_limit * scene.logs.diameter,
+                                               scene.logs.diameter), TimeInterval(LOG_MONITOR_INTERVAL))
+    return sim
+
+
+def add_output(sim: Simulation, out_dir: str | Path, *, overwrite: bool = False, xdmf: bool = True,
+               resume: bool = False, checkpoints: bool = True):
+    """The HDF5 result OUT/<name>.h5 (and .xdmf) on the [output] schedules, and the checkpoint
+    OUT/<name>.checkpoint.h5 every output.checkpoint_interval (0: none); returns the open result.
+    ``resume``: continue the existing result (a restart; the checkpoint then cuts it back)."""
+    scene = sim.scene
+    settings = active() or {}
+    result = HDF5Result(result_path(out_dir, scene.name), sim.site, scene=scene, fields=scene.output.fields,
+                        overwrite=overwrite, xdmf=xdmf, resume=resume,
+                        attrs={"arch": settings.get("arch", ""), "precision": settings.get("precision", "")})
+    sim.add_writer("hdf5_snapshots", result.snapshot_writer(), TimeInterval(scene.output.snapshot_interval))
+    sim.add_writer("hdf5_diagnostics", result.diagnostics_writer(), TimeInterval(scene.output.diagnostics_interval))
+    if "logs" in sim.callbacks:
+        sim.add_writer("hdf5_logs", LogWriter(result, sim.callbacks["logs"].func, sim.accumulation.labels),
+                       TimeInterval(LOG_MONITOR_INTERVAL))
+    if checkpoints and scene.output.checkpoint_interval > 0:
+        sim.add_writer("checkpoint", Checkpointer(checkpoint_path(out_dir, scene.name)),
+                       TimeInterval(scene.output.checkpoint_interval, lands=False))
+    return result
