@@ -13,7 +13,8 @@ import numpy as np
 from ..config import SceneError
 from ..grid import cell_of_point, distance_to_polyline
 from ..kinds import SIDES
-from ..logs.params import STACK_CONTACTS, DemParams, stable_dt
+from ..logs.params import DemParams
+from ..logs.timestep import STACK_CONTACTS, stable_dt
 from ..site import ReleaseError, Site, ground, place_patch, place_pier, random_cluster, read_cell_array, \
     tree_density_cell
 from .params import dem_params, log_shapes

@@ -36,9 +36,10 @@ from .contacts import (contact_force_on_element, cross, drag_factor, element_dra
 from .grounding import bed_friction, bed_normal_force, draft_fraction, frontal_wet_fraction, wet_frontal_fraction
 from .neighbours import HALF_STENCIL, NEIGHBOUR_CELLS, CellHash, bucket_of
 from .obstacles import ObstacleField, Obstacles
-from .params import SKIN_FRACTION, DemFeatures, DemParams, stable_dt
+from .params import SKIN_FRACTION, DemFeatures, DemParams
 from .rigid import axis_of, rigid_velocity, wrap_angle
 from .shapes import LogShape, reference_log
+from .timestep import stable_dt
 
 HISTORY_SLOTS = 2          # contact histories are double-buffered: read one parity, write the other
 DEEP_WATER = math.inf      # flow depth [m] before the coupling sets one: every element floats

@@ -23,7 +23,7 @@ from taichi_driftwood.config import Scene
 from taichi_driftwood.config.presets import PAPER_CONTACTS, stiffer_contacts
 from taichi_driftwood.coupling import FlowLogCoupler
 from taichi_driftwood.logs import DemFeatures, DemParams, LogShape, LogSystem, Obstacles, reference_log
-from taichi_driftwood.logs.params import stable_dt
+from taichi_driftwood.logs.timestep import stable_dt
 from taichi_driftwood.logs.shapes import A2, A3
 from taichi_driftwood.simulation import Simulation
 

@@ -10,7 +10,7 @@ import pytest
 from taichi_driftwood.config import SceneError
 from taichi_driftwood.config.presets import PAPER_CONTACTS, stiffer_contacts
 from taichi_driftwood.logs import DemParams, LogShape
-from taichi_driftwood.logs.params import STACK_CONTACTS, stable_dt
+from taichi_driftwood.logs.timestep import STACK_CONTACTS, stable_dt
 
 from extreme_cases import checked_scene, uniform_channel
 

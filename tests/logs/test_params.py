@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from taichi_driftwood.logs import DemParams, LogShape, LogSystem, reference_log, stable_dt
-from taichi_driftwood.logs.params import damped_oscillator_dt
+from taichi_driftwood.logs.timestep import damped_oscillator_dt
 
 P = DemParams()
 
