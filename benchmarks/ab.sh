@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A/B of two checkouts at the same moment: one process each, pinned to cores 0 and 1 and swapped
-# every round, so that both see the same machine (this VM's speed drifts by up to 1.5x within
-# minutes; runs one after the other cannot resolve a 15 % change). Prints the last line of each.
+# every round, so that both see the same machine (the project's 2-core VM drifts by up to 1.5x within
+# minutes, docs/performance.md: runs one after the other cannot resolve a 15 % change). Prints the
+# last line of each.
 #
 #   bash benchmarks/ab.sh OLD_TREE NEW_TREE ROUNDS benchmarks/bench_bend_jam.py --load jam.npz
 #

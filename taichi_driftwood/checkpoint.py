@@ -18,7 +18,7 @@ import numpy as np
 
 from . import __version__
 
-CHECKPOINT_VERSION = 3  # 2: LogSystem.alone (session 9); 3: LogSystem.relist_tally (session 10)
+CHECKPOINT_VERSION = 3  # 2: LogSystem.alone added; 3: LogSystem.relist_tally added (CHANGELOG.md)
 LIST_MARK = "python_list"   # attribute of a dataset that was a list
 
 

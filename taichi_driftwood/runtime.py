@@ -54,9 +54,10 @@ def real_array(values) -> np.ndarray:
 def serial_loops(items: int) -> bool:
     """Whether a kernel's loops over ``items`` (cells, elements) run serialized on the calling thread:
     on the cpu, with one thread, or with loops so short that the thread pool does not earn its
-    hand-off back. A parallel loop wakes a pool thread and waits for it, 50-100 us on this project's
-    2-core VM, against about 15 us for the whole launch of a serialized one (docs/performance.md,
-    "Small loops on the calling thread"). Never on a gpu."""
+    hand-off back. A parallel loop wakes a pool thread and waits for it: over 0.1 ms a loop on this
+    project's 2-core VM, where an order-2 flow step of 578 cells takes 1.64 ms with parallel loops and
+    0.49 ms serialized (benchmarks/bench_flow.py --serial-max; docs/performance.md, "Small loops on
+    the calling thread"). Never on a gpu."""
     settings = _active or {}
     if settings.get("arch", "cpu") != "cpu":
         return False

@@ -13,8 +13,9 @@ from taichi.lang.field import Field
 
 def read_prefix(field: Field, n: int, dtype, serial: bool) -> np.ndarray:
     """The first ``n`` entries of a scalar field as an array of ``dtype``. ``serial``: on the calling
-    thread, for the small reads of a run's monitors (``to_numpy`` wakes the cpu thread pool, 50-100 us
-    on this project's VM; docs/performance.md, "Small loops on the calling thread")."""
+    thread, for the small reads of a run's monitors (``to_numpy`` is a parallel loop, a hand-off to the
+    cpu thread pool that costs more than a small read: docs/performance.md, "Small loops on the
+    calling thread")."""
     out = np.zeros(n, dtype=dtype)
     _copy_prefix(field, out, n, serial)
     return out

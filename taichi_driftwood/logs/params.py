@@ -14,7 +14,7 @@ if TYPE_CHECKING:
     from .shapes import LogShape
 
 LOOP_STRATEGIES = ("auto", "serial", "parallel")
-SKIN_FRACTION = 0.5    # default Verlet skin / smallest element diameter (docs/performance.md, session 5)
+SKIN_FRACTION = 0.5    # default Verlet skin / smallest element diameter (docs/performance.md, "The DEM's knobs")
 
 # Effective masses of the stiffest two-body contact modes, as multiples of the smallest element mass
 # m: two free spheres pressed together (m/2) and two free spheres sheared with their own spin free

@@ -35,8 +35,8 @@ class Obstacles2D:
 def gif_palette(cmap: str) -> Image.Image:
     """The GIF frames' fixed 256 colours: 192 of the colour map, 40 greys (axes, text, piers) and
     the logs' and trees' colours blended onto white in 8 steps (their antialiased edges). Mapping
-    each frame onto it is 40 times cheaper than a median-cut palette per frame (0.7 against 28 ms
-    for a 960-pixel frame), and every frame of a GIF gets the same colours."""
+    each frame onto it is about 40 times cheaper than a median-cut palette per frame
+    (docs/performance.md, "The demo"), and every frame of a GIF gets the same colours."""
     colours = [matplotlib.colormaps[cmap](t)[:3] for t in np.linspace(0.0, 1.0, 192)]
     colours += [(g, g, g) for g in np.linspace(0.0, 1.0, 40)]
     for colour in (LOG_FREE, LOG_CAUGHT, TREE_COLOUR):

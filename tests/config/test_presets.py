@@ -71,7 +71,7 @@ def test_balanced_on_bend_gives_the_grid_of_the_former_explicit_scene():
     grid = make_geometry(scene).grid
     assert grid.shape == (101, 25)
     raw = raw_scene("bend")
-    raw["grid"].update(ds=5.0, nj=25)  # what bend.toml said before the presets decided it
+    raw["grid"].update(ds=5.0, nj=25)  # balanced's spacing written into the scene itself
     explicit = make_geometry(Scene.from_dict(raw)).grid
     np.testing.assert_array_equal(grid.x_node, explicit.x_node)
     np.testing.assert_array_equal(grid.y_node, explicit.y_node)

@@ -72,8 +72,9 @@ def test_uniform_flow_keeps_the_normal_depth(uniform_run):
     """Order 2 is exact for uniform flow on a linear bed (docs/validation.md: 0.025 % of h_n); what is left
     is first order in dt (the split friction, next test): at Fr 3 on the 1/20 slope the worst (inlet)
     cell is 1.0e-3 off at ds = 10 m, 4.2e-4 at the 5 m used here. 1e-3 is the bound of
-    tests/flow/test_validation_manning.py for max |h/h_n - 1|. (At Fr 3 the inflow ghost's depth floor of
-    0.5 h_c once exceeded h_n: the inlet cells sat 3 % too deep; now 0.25 h_c, valid up to Fr 8.)"""
+    tests/flow/test_validation_manning.py for max |h/h_n - 1|. (The inflow ghost's depth floor is
+    0.25 h_c, below h_n up to Fr 8; a floor of 0.5 h_c exceeds h_n at Fr 3 and sets the inlet cells 3 %
+    too deep.)"""
     r = uniform_run
     deviation = np.abs(r["state"]["h"] / r["depth"] - 1.0)
     assert deviation.max() < 1e-3, deviation.max(axis=1)

@@ -193,8 +193,7 @@ def _deadline(seconds):
 VALIDATION_TIME = 3.0  # [s] allowed for validating a 5,000-log scene
 
 SLOW_RELEASE_REASON = (
-    "config/consistency.py _check_release_placement runs release.random_cluster at validation. Once it "
-    "tested every candidate against every log placed in Python (3.1 s for 100, 75 s for 400 logs); now the "
+    "config/consistency.py _check_release_placement runs release.random_cluster at validation. The "
     "test is vectorised and limited to nearby logs and rows, and the build reuses the placement, but each "
     "candidate still costs about a millisecond of NumPy calls (centreline point and tangent, bank "
     "distances), so 5,000 logs take more than the 3 s allowed here")

@@ -89,7 +89,7 @@ DT_CASES = {  # id: the whole [dem] contact law and step (no preset value left i
     "dt_0.01_paper_contacts": dict(PAPER_CONTACTS, dt=0.01),  # above the bed friction's 1.7e-3 s too
     "100x_stiffer_at_paper_dt": dict(PAPER_CONTACTS, k_n=5e7, k_s=1.5e7, dt=5e-4),  # bound 2.9e-4 s in a jam
     # balanced's contacts at 0.71 of the two-body bound, 1.29 of a jam's: on the bend, accumulation
-    # ratio 0.78 against 0.88 (session 11 sweep, docs/performance.md); refused since
+    # ratio 0.78 against 0.88 (docs/performance.md, "Every knob"); refused by the scene check
     "stable_for_two_elements_not_in_a_jam": dict(stiffer_contacts(4.0), dt=7.5e-4),
 }
 

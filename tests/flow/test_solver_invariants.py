@@ -1,4 +1,4 @@
-"""Layer 2: invariants of the scheme on small grids, in f64 (the session's precision).
+"""Layer 2: invariants of the scheme on small grids, in f64 (the precision tests/conftest.py initialises).
 
 Well-balanced (lake at rest over a partly emerged bump, curvilinear non-orthogonal grid), exact volume
 balance with every open boundary kind, positivity and wet/dry without clipping, friction at tiny depth.

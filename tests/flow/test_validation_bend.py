@@ -1,13 +1,12 @@
 """Superelevation across a bend (r = 50 m, B = 5 m, Fr = 0.16) against U^2 B / (g r).
 
-The first version failed at order 2 (rise 17 % high at 4 cells across, 7.5 % at 8: first-order
-convergence). Not the formula (U^2 B/(g r) and the free vortex differ by O((B/r)^2) = 0.1 % here), not
-the start-up (order 1 was within 0.8 % on the same run), not the metric or curvature terms (the
-interior cells matched the free-vortex profile to 0.01 mm): the wall cells were off by a quarter of the
-level change per cell, because the slip-wall ghost was the mirror image of the wall cell, which makes
-every wall cell a level extremum whose limited slope is zero. The wall ghost now extrapolates the level
-(docs/flow.md); measured at order 2: 0.66 % (4 across), 0.49 % (8 across), and against the free vortex
-0.54 %, 0.27 %.
+What the bound guards at order 2 is the slip-wall ghost, which extrapolates the level (docs/flow.md,
+"Second-order boundary faces and walls"): a mirror-image ghost makes every wall cell a level extremum
+whose limited slope is zero, the wall cells lag by a quarter of the level change per cell, and the
+rise comes out 17 % high at 4 cells across (7.5 % at 8). The formula is not the limit (U^2 B/(g r) and
+the free vortex differ by O((B/r)^2) = 0.1 % here), nor are the metric and curvature terms (the
+interior cells match the free-vortex profile to 0.01 mm). Measured at order 2: 0.66 % (4 across),
+0.49 % (8 across), and against the free vortex 0.54 %, 0.27 %.
 """
 
 from taichi_driftwood.validation import cases

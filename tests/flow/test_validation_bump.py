@@ -2,10 +2,10 @@
 transcritical with a hydraulic jump (q = 0.18 m2/s, h_out = 0.33 m); L1 error of depth and the jump
 position. Bounds: 1.5 x the errors of docs/validation.md at the same resolution.
 
-The first version of the order test failed (order 1 measured 0.7999 against > 0.8) because its runs
-were not steady: from still water the frictionless channel between an inflow and a fixed stage rings
-for longer than the 100 s run (imbalance 4e-4 - 9e-4), and the error measured the transient. The
-subcritical case now starts from the exact steady state and is checked steady (imbalance < 1e-5).
+The subcritical case starts from the exact steady state and is checked steady (imbalance < 1e-5):
+from still water the frictionless channel between an inflow and a fixed stage rings for longer than
+the 100 s run (imbalance 4e-4 - 9e-4), and the error would measure the transient (order 1 then reads
+0.7999, below the order test's bound).
 """
 
 import pytest

@@ -10,10 +10,11 @@ dz = 0.016 m, dz / h_n = 1.7 %):
   converging at ~1 (a boundary-cell error);
 - order 1 is not exact: the hydrostatic reconstruction sees the downstream cell shallower by dz at each
   face, an O(dz / h) = O(dx) consistency error (Audusse et al. 2004, their Sec. 4 on steep slopes),
-  so the whole reach sits 0.6-1 % below h_n at n = 25 and halves with each halving of dx. The first
-  version of this test asked 0.2 % of order 2 at n = 25 and failed because the run (1200 s) was still
-  filling and, at order 2, the outlet ghost's centre bed entered the hydrostatic reconstruction (an
-  O(dz) outlet error that backs up the whole subcritical reach): both fixed, see docs/flow.md.
+  so the whole reach sits 0.6-1 % below h_n at n = 25 and halves with each halving of dx.
+The runs last 3000 s (cases.MANNING), until the reach has stopped filling (1200 s is not enough),
+and the tests check the steady imbalance. At order 2 the outlet ghost is reconstructed to the face:
+its centre bed in the hydrostatic reconstruction would be an O(dz) outlet error that backs up the
+whole subcritical reach (docs/flow.md, "Second-order boundary faces and walls").
 """
 
 import numpy as np
@@ -52,9 +53,10 @@ SUPER = {"slope": 0.01, "n": 0.03, "length": 200.0, "cells": 40, "t_end": 400.0}
 @pytest.mark.parametrize("q", [2.05, 4.0])  # Fr = 1.014 and 1.084
 def test_supercritical_inflow_keeps_the_normal_depth_at_the_inlet(q):
     """All characteristics enter a supercritical inflow. The ghost carries the discharge q_j and the
-    inside depth; before the second-order ghost-face fix (docs/flow.md) the inlet cell settled 5.6 %
-    below h_n at Fr = 1.014 (2.0 % in the next cell), because the ghost's centre bed, one bed drop above
-    the inlet face, entered the hydrostatic reconstruction. Now measured within 0.02 % in every cell."""
+    inside depth, reconstructed to the face at order 2 (docs/flow.md, "Second-order boundary faces and
+    walls"); with the ghost's centre bed, one bed drop above the inlet face, in the hydrostatic
+    reconstruction the inlet cell would settle 5.6 % below h_n at Fr = 1.014 (2.0 % in the next cell).
+    Measured within 0.02 % in every cell."""
     p = SUPER
     h_n = cases.exact.normal_depth_wide(q, p["slope"], p["n"])
     assert q / (h_n * np.sqrt(cases.exact.G * h_n)) > 1.0
