@@ -2,8 +2,8 @@
 
 Taichi materialises the fields allocated between two kernel launches as one SNode tree, and a process
 can hold only about 500 trees: past that it crashes (a segfault, no message). A solver that filled each
-field right after allocating it took one tree per field, and the test suite, which builds many solvers
-in one process, crashed. This pins the count.
+field right after allocating it would take one tree per field, and the test suite, which builds many
+solvers in one process, would crash. This pins the count.
 """
 
 import numpy as np

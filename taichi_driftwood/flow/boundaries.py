@@ -4,7 +4,8 @@ Sides: ``xi_min`` (inlet section), ``xi_max`` (outlet section), ``eta_min`` and 
 Every boundary face sees the cell inside it and a ghost state built from that cell and the side's
 :class:`BoundarySpec`; the ghost bed is extrapolated from the two inside cells (solver._ghost_bed) and,
 at second order, the ghost is reconstructed to the face before the hydrostatic reconstruction, so
-both sides of a boundary face stand on the same face bed (docs/flow.md, "Fixes"). Kinds:
+both sides of a boundary face stand on the same face bed (docs/flow.md, "Second-order boundary
+faces and walls"). Kinds:
 
 - WALL: slip wall; the flux is that of the inside state against its mirror image (mass flux exactly
   0); the ghost for the second-order reconstruction mirrors the normal velocity and extrapolates the
