@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 LOOP_STRATEGIES = ("auto", "serial", "parallel")
-SKIN_FRACTION = 0.5    # default Verlet skin / smallest element diameter (docs/performance.md)
+SKIN_FRACTION = 0.5    # default Verlet skin / smallest element diameter (docs/performance.md, "The DEM's knobs")
 
 
 @dataclass(frozen=True)
