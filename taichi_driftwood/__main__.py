@@ -26,7 +26,7 @@ from importlib import metadata
 
 from . import __version__
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_ABORTED, EXIT_INTERRUPTED = 0, 2, 3, 130
+EXIT_OK, EXIT_BAD_INPUT = 0, 2  # a run's own status: build.EXIT_CODES
 
 
 class UserError(Exception):
@@ -111,9 +111,9 @@ def cmd_run(args) -> int:
     from . import runtime
     runtime.init(scene.runtime.arch, scene.runtime.precision, scene.runtime.threads, quiet=True)
     print(runtime.describe(), file=sys.stderr)
-    from .build import add_output, build_simulation
+    from .build import EXIT_CODES, add_output, build_simulation, run_scene
     from .checkpoint import CheckpointError, checkpoint_path, restore_checkpoint, save_checkpoint
-    from .simulation import IterationInterval, ProgressBar, RunInterrupted, SimulationAborted
+    from .simulation import IterationInterval, ProgressBar
     sim = build_simulation(scene, site=site)
     result = add_output(sim, args.out, overwrite=args.overwrite, resume=bool(args.restart))
     if args.restart:
@@ -124,33 +124,27 @@ def cmd_run(args) -> int:
             raise UserError(str(err)) from None
     if not args.quiet:
         sim.add_callback("progress", ProgressBar(), IterationInterval(1))
-    status = "finished"
+    def interrupted(sim, step_finished: bool) -> None:
+        if step_finished:
+            where = save_checkpoint(sim, checkpoint_path(args.out, scene.name))
+            print(f"interrupted at t = {sim.clock.time:.6g} s; the output written so far is kept and the checkpoint "
+                  f"{str(where)!r} continues it: add --restart {where}", file=sys.stderr)
+        else:
+            print(f"interrupted at t = {sim.clock.time:.6g} s (second Ctrl-C: no checkpoint written); the output "
+                  f"written so far is kept", file=sys.stderr)
+
     start = time.perf_counter()
-    try:
-        sim.run(until=scene.run.duration)
-    except SimulationAborted as err:
-        status = "aborted"
-        print(f"error: {err}", file=sys.stderr)
+    status = run_scene(sim, result, scene.run.duration, on_interrupt=interrupted)
+    count = result.snapshot_count
+    if status == "aborted":
         saved = getattr(sim.output_writers.get("checkpoint"), "func", None)
         if saved is not None and saved.last_time is not None:
             print(f"the last checkpoint, at t = {saved.last_time:.6g} s, is {str(saved.path)!r}", file=sys.stderr)
-    except RunInterrupted:
-        status = "interrupted"
-        where = save_checkpoint(sim, checkpoint_path(args.out, scene.name))
-        print(f"interrupted at t = {sim.clock.time:.6g} s; the output written so far is kept and the checkpoint "
-              f"{str(where)!r} continues it: add --restart {where}", file=sys.stderr)
-    except KeyboardInterrupt:
-        status = "interrupted"
-        print(f"interrupted at t = {sim.clock.time:.6g} s (second Ctrl-C: no checkpoint written); the output "
-              f"written so far is kept", file=sys.stderr)
-    finally:
-        count = result.snapshot_count if result.file is not None else 0
-        result.close(status)
     wall = time.perf_counter() - start
     print(f"{scene.name}: {status} at t = {sim.clock.time:.6g} s after {sim.clock.iteration} steps in {wall:.1f} s "
           f"wall time; {count} snapshots in {path}" + (f" (and {result.xdmf_path.name})" if result.xdmf_path else "")
           + (f"; {sim.recovered_steps} steps redone in smaller steps (Courant limit)" if sim.recovered_steps else ""))
-    return {"finished": EXIT_OK, "aborted": EXIT_ABORTED, "interrupted": EXIT_INTERRUPTED}[status]
+    return EXIT_CODES[status]
 
 
 COMMANDS = {

@@ -9,6 +9,7 @@ logs and coupling (when the scene has logs) -> Simulation. Output writers are ad
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ..analysis.log_guard import LogGuard
@@ -19,7 +20,7 @@ from ..flow import FlowSolver
 from ..output.hdf5 import HDF5Result, result_path
 from ..output.logs_hdf5 import LogWriter
 from ..runtime import active
-from ..simulation import Simulation, TimeInterval
+from ..simulation import RunInterrupted, Simulation, SimulationAborted, TimeInterval
 from ..site import Site
 from .logs import build_logs
 from .params import boundary_specs, flow_drag, flow_params, initial_state
@@ -78,3 +79,31 @@ def add_output(sim: Simulation, out_dir: str | Path, *, overwrite: bool = False,
         sim.add_writer("checkpoint", Checkpointer(checkpoint_path(out_dir, scene.name)),
                        TimeInterval(scene.output.checkpoint_interval, lands=False))
     return result
+
+
+EXIT_CODES = {"finished": 0, "aborted": 3, "interrupted": 130}  # a run's status -> exit code (bad input: 2)
+
+
+def run_scene(sim: Simulation, result, until: float, on_interrupt=None) -> str:
+    """Run ``sim`` to ``until`` and close ``result`` with the run's status, which is returned:
+    'finished'; 'aborted' (a guard stopped the run: its one-line message is printed on stderr, the
+    output written before is kept); or 'interrupted' (Ctrl-C). A first Ctrl-C lets the step in progress
+    finish and then calls ``on_interrupt(sim, True)`` (the CLI writes a checkpoint there); a second
+    stops at once, ``on_interrupt(sim, False)``. The CLI and the demo both run through here."""
+    status = "finished"
+    try:
+        sim.run(until=until)
+    except SimulationAborted as err:
+        status = "aborted"
+        print(f"error: {err}", file=sys.stderr)
+    except RunInterrupted:
+        status = "interrupted"
+        if on_interrupt is not None:
+            on_interrupt(sim, True)
+    except KeyboardInterrupt:
+        status = "interrupted"
+        if on_interrupt is not None:
+            on_interrupt(sim, False)
+    finally:
+        result.close(status)
+    return status

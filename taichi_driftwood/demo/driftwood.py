@@ -81,10 +81,10 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
     coupled run ends early, it runs here afterwards."""
     from .. import runtime
     from ..analysis import dam_up
-    from ..build import add_output, build_simulation, validate
+    from ..build import add_output, build_simulation, run_scene, validate
     from ..output.figures import accumulation_figure, profile_figure
     from ..output.render import TopViewRenderer, site_obstacles, write_gif
-    from ..simulation import IterationInterval, ProgressBar, SimulationAborted, TimeInterval
+    from ..simulation import IterationInterval, ProgressBar, TimeInterval
 
     wall0 = time.perf_counter()
     reference = None
@@ -107,17 +107,9 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
     sim.add_callback("frames", capture, TimeInterval(frame_interval))
     if progress:
         sim.add_callback("progress", ProgressBar(description=f"{scene.name} (with logs)"), IterationInterval(1))
-    status = "finished"
-    try:
-        sim.run(until=scene.run.duration)
-    except SimulationAborted as err:  # the figures below still show the run up to the guard
-        status = "aborted"
-        print(f"error: {err}", file=sys.stderr)
-    except KeyboardInterrupt:  # the first Ctrl-C after the step in progress (RunInterrupted), a second at once
-        status = "interrupted"
-        print(f"interrupted at t = {sim.clock.time:.6g} s; the figures show the run so far", file=sys.stderr)
-    finally:
-        result.close(status)
+    status = run_scene(sim, result, scene.run.duration,  # aborted or interrupted: the figures show the run so far
+                       on_interrupt=lambda s, _: print(f"interrupted at t = {s.clock.time:.6g} s; the figures show the "
+                                                       f"run so far", file=sys.stderr))
     wall_logs = time.perf_counter() - wall0
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -207,4 +199,5 @@ def main(argv: list[str] | None = None) -> int:
     summary = run_demo(scene, Path(args.out or f"out/{args.scene}"), progress=not args.quiet,
                        frame_interval=QUICK["frame_interval"] if args.quick else FRAME_INTERVAL)
     print_summary(summary)
-    return {"finished": 0, "aborted": 3, "interrupted": 130}[summary["status"]]
+    from ..build import EXIT_CODES
+    return EXIT_CODES[summary["status"]]

@@ -88,6 +88,7 @@ class HDF5Result:
         self.fields = tuple(fields)
         self.site = site
         self._volume0 = None
+        self._closed_count = 0  # snapshot_count once closed
         self.xdmf_path = self.path.with_suffix(".xdmf") if xdmf else None
         if resume:
             self._reopen(scene)
@@ -165,7 +166,8 @@ class HDF5Result:
 
     @property
     def snapshot_count(self) -> int:
-        return self.file["snapshots/time"].shape[0]
+        """Snapshots in the file (after :meth:`close` too)."""
+        return self.file["snapshots/time"].shape[0] if self.file is not None else self._closed_count
 
     # ---- writers ------------------------------------------------------------------------------------
     def write_snapshot(self, sim) -> None:
@@ -205,6 +207,7 @@ class HDF5Result:
         if self.file is None:
             return
         self.file["run_status"][0] = STATUS[status]
+        self._closed_count = self.snapshot_count
         self.file.close()
         self.file = None
 
