@@ -1,7 +1,7 @@
 """The package's layers, from its own imports (every import, at module level or inside a function):
 
-    kinds                      imports nothing of the package
-    config                     imports only kinds: the scene is data
+    kinds, paper               import nothing of the package (names; the paper's constants)
+    config                     imports only kinds and paper: the scene is data
     grid                       imports only kinds and runtime
     flow, logs, coupling       (the physics) never import config, site, build, simulation, output,
                                analysis or demo
@@ -26,7 +26,8 @@ ABOVE_PHYSICS = ("config", "site", "build", "simulation", "output", "analysis", 
                  "validation", "__main__")
 ALLOWED = {  # layer -> the other layers it may import (None: any)
     "kinds": set(),
-    "config": {"kinds"},
+    "paper": set(),
+    "config": {"kinds", "paper"},
     "grid": {"kinds", "runtime"},
 }
 

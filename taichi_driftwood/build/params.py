@@ -3,13 +3,13 @@ nothing here has a default of its own."""
 
 from __future__ import annotations
 
+from ..config.sections import AUTO, AUTO_MAX_SUBSTEPS
 from ..flow import FlowDrag, FlowParams, initial
 from ..flow.boundaries import BoundarySpec
 from ..kinds import SIDES
 from ..logs import DemParams, LogShape
 from ..site import Site, pier_width_cell, read_cell_array, tree_density_cell
 
-AUTO_MAX_SUBSTEPS = 400  # dem.substeps = 'auto': the coupled flow step is at most this many DEM steps
 
 
 def flow_params(scene) -> FlowParams:
@@ -61,7 +61,7 @@ def max_substeps(scene) -> int:
     """The cap on DEM steps per coupled flow step: ``dem.substeps`` (a count N caps the flow step at
     N dem.dt; the flow's CFL step still applies below it), or AUTO_MAX_SUBSTEPS for 'auto'."""
     n = scene.dem.substeps
-    return AUTO_MAX_SUBSTEPS if n == "auto" else int(n)
+    return AUTO_MAX_SUBSTEPS if n == AUTO else int(n)
 
 
 def log_shapes(scene) -> list[LogShape]:

@@ -23,6 +23,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .. import paper
+
 
 @dataclass(frozen=True)
 class Diameters:
@@ -34,8 +36,8 @@ class Diameters:
         return f"{self.factor:g} d"
 
 
-# The paper's contact constants (Shimizu et al. 2006, Eq. 4): springs [N/m], dashpots [N s/m].
-PAPER_CONTACTS = {"k_n": 5.0e5, "k_s": 1.5e5, "eta_n": 2.0e3, "eta_s": 6.0e2}
+PAPER_CONTACTS = paper.CONTACTS  # Eq. 4: springs [N/m], dashpots [N s/m]
+DEFAULT = "balanced"  # the preset of a scene that names none (NumericsConfig.preset)
 
 
 def stiffer_contacts(factor: float) -> dict:
@@ -51,7 +53,7 @@ PRESETS: dict[str, dict[str, dict]] = {
     "balanced": {
         "grid": {"nj": 25, "aspect": 2.5},
         "flow": {"order": 2, "courant": 0.45},
-        "dem": {"dt": 5.0e-4, "substeps": "auto", **stiffer_contacts(4.0)},
+        "dem": {"dt": paper.DEM_DT, "substeps": "auto", **stiffer_contacts(4.0)},
         "logs": {"element_spacing": Diameters(1.0)},
         "runtime": {"precision": "f64"},
     },
@@ -65,7 +67,7 @@ PRESETS: dict[str, dict[str, dict]] = {
     "paper": {
         "grid": {"nj": 50, "aspect": 5.0},
         "flow": {"order": 2, "courant": 0.45},
-        "dem": {"dt": 5.0e-4, "substeps": "auto", **PAPER_CONTACTS},
+        "dem": {"dt": paper.DEM_DT, "substeps": "auto", **PAPER_CONTACTS},
         "logs": {"element_spacing": Diameters(1.0)},
         "runtime": {"precision": "f64"},
     },

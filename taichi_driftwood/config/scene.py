@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import SceneError
-from .presets import LOG_DIAMETER_DEFAULT, PRESETS, Diameters
+from .presets import DEFAULT, LOG_DIAMETER_DEFAULT, PRESETS, Diameters
 from .sections import (BedConfig, BoundariesConfig, DemConfig, FlowConfig, ForestConfig, GridConfig, InitialConfig,
                        LogsConfig, NumericsConfig, OutputConfig, PierConfig, RunConfig, RuntimeConfig, SceneInfo)
 from .spec import key, parse_section
@@ -137,10 +137,9 @@ OPTIONAL_SECTIONS = ("logs",)  # sections whose absence means something (no logs
 
 
 def _preset_name(raw: dict) -> str:
-    """The scene's ``numerics.preset``, or the key's default."""
+    """The scene's ``numerics.preset``, or the default preset (NumericsConfig.preset's default)."""
     numerics = raw.get("numerics", {})
-    default = NumericsConfig().preset
-    return numerics.get("preset", default) if isinstance(numerics, dict) else default
+    return numerics.get("preset", DEFAULT) if isinstance(numerics, dict) else DEFAULT
 
 
 def apply_preset(raw: dict) -> dict:

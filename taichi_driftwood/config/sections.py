@@ -12,11 +12,14 @@ from typing import ClassVar
 
 from ..kinds import BANKS, SIDES, BoundaryKind, Limiter, Turbulence
 from .errors import SceneError
-from .presets import PRESETS
+from .presets import DEFAULT, PRESETS
 from .spec import REQUIRED, join, key
 
 SNAPSHOT_FIELDS = ("h", "z_s", "u", "v")
 AUTO = "auto"
+AUTO_MAX_SUBSTEPS = 400  # dem.substeps = 'auto': the coupled flow step is at most this many DEM steps
+# A key a preset sets has the default preset's value as its default: what runs when the scene does not say.
+PRESET_DEFAULT = PRESETS[DEFAULT]
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
 
@@ -33,7 +36,7 @@ class SceneInfo:
 
 @dataclass(frozen=True, kw_only=True)
 class NumericsConfig:
-    preset: str = key("balanced", doc="named set of numerical choices (grid spacing, flow order and Courant number, "
+    preset: str = key(DEFAULT, doc="named set of numerical choices (grid spacing, flow order and Courant number, "
                                       "DEM step, substeps and contact law, element spacing, precision; table below), "
                                       "laid under the scene: keys written in the scene win", choices=tuple(PRESETS))
 
@@ -41,7 +44,7 @@ class NumericsConfig:
 @dataclass(frozen=True, kw_only=True)
 class RuntimeConfig:
     arch: str = key("cpu", doc="Taichi backend (the CLI's --arch overrides it)", choices=("cpu", "cuda", "vulkan", "gpu"))
-    precision: str = key("f64", doc="float type of every real field (--precision overrides it)", choices=("f64", "f32"))
+    precision: str = key(PRESET_DEFAULT["runtime"]["precision"], doc="float type of every real field (--precision overrides it)", choices=("f64", "f32"))
     threads: int | None = key(None, doc="CPU threads (default: all cores)", ge=1, le=1024)
 
 
@@ -146,9 +149,10 @@ class BedConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class FlowConfig:
-    order: int = key(2, doc="accuracy: 1 = first order (Euler), 2 = second order in space and time (SSP-RK2, limited)",
+    order: int = key(PRESET_DEFAULT["flow"]["order"],
+                     doc="accuracy: 1 = first order (Euler), 2 = second order in space and time (SSP-RK2, limited)",
                      choices=(1, 2))
-    courant: float = key(0.45, doc="Courant number of the CFL time step", gt=0, le=1)
+    courant: float = key(PRESET_DEFAULT["flow"]["courant"], doc="Courant number of the CFL time step", gt=0, le=1)
     limiter: str = key("minmod", doc="slope limiter of the second-order reconstruction",
                        choices=tuple(m.value for m in Limiter))
     h_dry: float = key(1e-6, doc="depth below which a cell counts as dry", unit="m", gt=0, le=0.1)
@@ -350,19 +354,22 @@ class LogsConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class DemConfig:
-    dt: float = key(5e-4, doc="DEM time step (the paper's 5e-4 s); the scene check also refuses one above the "
+    dt: float = key(PRESET_DEFAULT["dem"]["dt"], doc="DEM time step; the scene check also refuses one above the "
                               "stable step of a jam for the contacts and the lightest element (docs/logs.md, Time step)",
                     unit="s", gt=0, le=0.1)
-    k_n: float = key(5.0e5, doc="normal contact spring stiffness (Eq. 4)", unit="N/m", gt=0, le=1e12)
-    k_s: float = key(1.5e5, doc="tangential contact spring stiffness", unit="N/m", ge=0, le=1e12)
-    eta_n: float = key(2.0e3, doc="normal dashpot coefficient", unit="N s/m", ge=0, le=1e12)
-    eta_s: float = key(6.0e2, doc="tangential dashpot coefficient", unit="N s/m", ge=0, le=1e12)
+    k_n: float = key(PRESET_DEFAULT["dem"]["k_n"], doc="normal contact spring stiffness (Eq. 4; the paper's 5e5 N/m: "
+                                                      "preset paper)", unit="N/m", gt=0, le=1e12)
+    k_s: float = key(PRESET_DEFAULT["dem"]["k_s"], doc="tangential contact spring stiffness", unit="N/m", ge=0, le=1e12)
+    eta_n: float = key(PRESET_DEFAULT["dem"]["eta_n"], doc="normal dashpot coefficient", unit="N s/m", ge=0, le=1e12)
+    eta_s: float = key(PRESET_DEFAULT["dem"]["eta_s"], doc="tangential dashpot coefficient", unit="N s/m", ge=0,
+                       le=1e12)
     mu: float = key(0.5, doc="Coulomb limit of the tangential spring, |e_s| <= mu e_n", ge=0, le=10)
     overlap_limit: float = key(1.0, doc="the run stops when two bodies overlap by more than this many element "
                                         "diameters (the contacts have failed: a log can pass through another or "
                                         "a trunk)", gt=0, le=100)
-    substeps: int | str = key(AUTO, doc="cap on the DEM steps per coupled flow step: a count N caps the flow step at N dem.dt "
-                                    "(below the flow's CFL step); 'auto': 400",
+    substeps: int | str = key(PRESET_DEFAULT["dem"]["substeps"],
+                              doc="cap on the DEM steps per coupled flow step: a count N caps the flow step at N dem.dt "
+                                  f"(below the flow's CFL step); 'auto': {AUTO_MAX_SUBSTEPS}",
                                 allowed="'auto' or 1 <= substeps <= 100000")
 
     def check(self, path, given):

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .. import paper
+
 LOOP_STRATEGIES = ("auto", "serial", "parallel")
 SKIN_FRACTION = 0.5    # default Verlet skin / smallest element diameter (docs/performance.md, "The DEM's knobs")
 
@@ -16,15 +18,15 @@ SKIN_FRACTION = 0.5    # default Verlet skin / smallest element diameter (docs/p
 class DemParams:
     """Constants of the log model. Units: SI (m, s, kg, N)."""
 
-    dt: float = 5.0e-4                 # time step [s] (paper)
-    k_n: float = 5.0e5                 # normal spring stiffness [N/m] (paper, Eq. 4)
-    k_s: float = 1.5e5                 # tangential spring stiffness [N/m] (paper, Eq. 4)
-    eta_n: float = 2.0e3               # normal dashpot [N s/m] (paper, Eq. 4)
-    eta_s: float = 6.0e2               # tangential dashpot [N s/m] (paper, Eq. 4)
+    dt: float = paper.DEM_DT           # time step [s]
+    k_n: float = paper.CONTACTS["k_n"]  # normal spring stiffness [N/m] (Eq. 4)
+    k_s: float = paper.CONTACTS["k_s"]  # tangential spring stiffness [N/m] (Eq. 4)
+    eta_n: float = paper.CONTACTS["eta_n"]  # normal dashpot [N s/m] (Eq. 4)
+    eta_s: float = paper.CONTACTS["eta_s"]  # tangential dashpot [N s/m] (Eq. 4)
     mu: float = 0.5                    # Coulomb friction, wood on wood / concrete (our choice)
     no_tension: bool = True            # contacts never pull (Cundall); off only for exact tests
-    C_D: float = 1.0                   # drag coefficient of an element (paper)
-    C_M: float = 0.5                   # added-mass coefficient (paper)
+    C_D: float = paper.C_D             # drag coefficient of an element (Eq. 1)
+    C_M: float = paper.C_M             # added-mass coefficient (Eq. 1)
     rho_w: float = 1000.0              # water density [kg/m3]
     g: float = 9.81                    # gravity [m/s2]
     mu_bed: float = 0.6                # Coulomb friction on the bed of a grounded element (our choice)

@@ -10,7 +10,7 @@ import pytest
 
 from taichi_driftwood.build import validate
 from taichi_driftwood.build.params import AUTO_MAX_SUBSTEPS, log_shapes, max_substeps
-from taichi_driftwood.config import Scene, SceneError, find_scene
+from taichi_driftwood.config import DemConfig, Scene, SceneError, find_scene
 from taichi_driftwood.config.presets import PRESET_DOCS, PRESETS, Diameters
 from taichi_driftwood.config.scene import apply_preset
 from taichi_driftwood.logs import stable_dt
@@ -180,3 +180,22 @@ def test_every_config_of_the_tradeoff_benchmarks_default_sweep_is_a_valid_scene(
         if knob is not None and knob[0] == "dem.dt":
             assert scene.dem.dt == knob[1]
     assert len(wanted) == len(PRESETS) + sum(len(v) for v in tradeoff.KNOB_SWEEP.values())
+
+
+def test_a_key_the_default_preset_sets_documents_the_value_that_runs():
+    """Each key of a section with a default (flow, dem, runtime, ...) that the default preset sets has
+    the preset's value as its own default: docs/scenes.md's default column is what a scene that says
+    nothing runs with."""
+    import dataclasses
+
+    from taichi_driftwood.config.presets import DEFAULT
+    defaults = {f.name: f.default for f in dataclasses.fields(Scene) if dataclasses.is_dataclass(f.default)}
+    checked = set()
+    for section, values in PRESETS[DEFAULT].items():
+        if section not in defaults:
+            continue  # grid (required) and logs (absent: no logs) have no default instance
+        for key, value in values.items():
+            assert getattr(defaults[section], key) == value, f"{section}.{key}"
+            checked.add(f"{section}.{key}")
+    assert {"flow.order", "dem.dt", "dem.k_n", "dem.substeps", "runtime.precision"} <= checked
+    assert Scene.from_toml(find_scene("bend")).dem.k_n == PRESETS[DEFAULT]["dem"]["k_n"] == DemConfig().k_n
