@@ -1,9 +1,9 @@
 """Where the caught logs lie at the end of a run: for each catcher (pier k, the forest), how many logs
 it holds and their centroids' distance down the centreline s and fraction across the channel.
 
-What you should see, for ``python -m taichi_driftwood.demo forest`` (the forested bar spans s =
-170-268 m, the piers stand at s = 274 m): whether the forest's catches jam at its head (small s) or
-lie on its last trunks beside the piers.
+What you should see, for ``python -m taichi_driftwood.demo forest`` (the forest spans s = 172-268 m,
+the piers stand at s = 278.5 m): whether the forest's catches jam at its head (small s) or lie on its
+last trunks beside the piers. A log's s is that of the cell centre nearest its centroid.
 
     python demos/where_logs_lodged.py out/forest/forest.h5
 """
