@@ -27,22 +27,14 @@ import time as wallclock
 from dataclasses import dataclass, field
 from typing import Callable, Protocol
 
-import taichi as ti
-
 from .flow.solver import CourantError
+from .guards import FlowGuard, SimulationAborted
 from .logs.system import CapacityError
 
 log = logging.getLogger("taichi_driftwood")
 
 # Relative tolerance with which a clock time counts as having reached a scheduled time.
 SCHEDULE_TOLERANCE = 1e-9
-# Depth [m] below which a depth counts as negative (the scheme keeps h >= 0 to round-off).
-NEGATIVE_DEPTH_TOLERANCE = 1e-10
-NO_CELL = 2**30  # FlowGuard: no cell found (above any flat cell index)
-
-
-class SimulationAborted(RuntimeError):
-    """A guard stopped the run; ``str(err)`` is one line: what, where, when."""
 
 
 class RunInterrupted(KeyboardInterrupt):
@@ -312,57 +304,6 @@ class Simulation:
     def __exit__(self, *exc):
         self.close()
         return False
-
-
-# ---- default callbacks ----------------------------------------------------------------------------
-
-@ti.data_oriented
-class FlowGuard:
-    """Stops the run on NaN/Inf in h, hu, hv or on a negative depth, naming the cell and the time."""
-
-    NONFINITE, NEGATIVE = 1, 2
-
-    def __init__(self, flow):
-        self.flow = flow
-        # the scan on the calling thread on small grids (FlowSolver.serial; a flow without the flag: parallel)
-        self.serial = getattr(flow, "serial", False)
-        self.first_bad = ti.field(ti.i32, shape=2)  # first flat cell index with a NaN/Inf, with a negative depth
-
-    @ti.kernel
-    def _scan(self, h: ti.template(), hu: ti.template(), hv: ti.template(),
-              tolerance: ti.f64) -> ti.types.vector(2, ti.i32):
-        """(worst problem code, first flat cell index with it): NEGATIVE before NONFINITE, 0 if none."""
-        self.first_bad[0] = NO_CELL
-        self.first_bad[1] = NO_CELL
-        ti.loop_config(serialize=self.serial)
-        for i, j in ti.ndrange(h.shape[0], h.shape[1]):
-            if ti.math.isnan(h[i, j]) or ti.math.isinf(h[i, j]) or ti.math.isnan(hu[i, j]) or ti.math.isinf(hu[i, j]) \
-                    or ti.math.isnan(hv[i, j]) or ti.math.isinf(hv[i, j]):
-                ti.atomic_min(self.first_bad[0], i * h.shape[1] + j)
-            elif h[i, j] < -tolerance:
-                ti.atomic_min(self.first_bad[1], i * h.shape[1] + j)
-        code, flat = 0, 0
-        if self.first_bad[1] < NO_CELL:
-            code, flat = self.NEGATIVE, self.first_bad[1]
-        elif self.first_bad[0] < NO_CELL:
-            code, flat = self.NONFINITE, self.first_bad[0]
-        return ti.Vector([code, flat])
-
-    def __call__(self, sim) -> None:
-        flow = self.flow
-        code, flat = (int(v) for v in self._scan(flow.h, flow.hu, flow.hv, NEGATIVE_DEPTH_TOLERANCE))
-        if code == 0:
-            return
-        nj = flow.h.shape[1]
-        i, j = divmod(flat, nj)
-        h = float(flow.h[i, j])
-        what = "NaN or Inf in the flow state" if code == self.NONFINITE else f"negative depth h = {h:.3g} m"
-        where = f"cell (i={i}, j={j})"
-        grid = getattr(flow, "grid", None)
-        if grid is not None:
-            where += f" at x = {grid.x_cell[i, j]:.6g} m, y = {grid.y_cell[i, j]:.6g} m"
-        raise SimulationAborted(f"{what} in {where}, t = {sim.clock.time:.6g} s, iteration {sim.clock.iteration} "
-                                f"(last dt = {sim.clock.last_dt:.3g} s); the run stopped, output written before is kept")
 
 
 class ProgressBar:

@@ -5,6 +5,7 @@
     grid                       imports only kinds and runtime
     flow, logs, coupling       (the physics) never import config, site, build, simulation, output,
                                analysis or demo
+    analysis, output           never raise a run abort (guards.py holds the guards)
     no import circle between modules
 
 ``python tests/test_architecture.py`` prints the graph: circles, imports between subpackages, the
@@ -130,6 +131,19 @@ def test_lower_layers_import_only_what_they_may(lower):
 def test_the_physics_never_imports_the_layers_above_it():
     wrong = sorted(f"{m} -> {t}" for m, ts in EDGES.items() if layer(m) in PHYSICS for t in ts
                    if layer(t) in ABOVE_PHYSICS)
+    assert wrong == []
+
+
+@pytest.mark.parametrize("layer_name", ["analysis", "output"])
+def test_analysis_and_output_never_abort_a_run(layer_name):
+    """Only guards (guards.py) stop a run: a writer or an analysis that fails says so, it does not abort."""
+    wrong = []
+    for path in sorted((ROOT / PACKAGE / layer_name).rglob("*.py")):
+        names = {n.id for n in ast.walk(ast.parse(path.read_text(encoding="utf-8"))) if isinstance(n, ast.Name)}
+        names |= {a.name for n in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+                  if isinstance(n, ast.ImportFrom) for a in n.names}
+        if {"SimulationAborted", "RunInterrupted"} & names:
+            wrong.append(str(path.relative_to(ROOT)))
     assert wrong == []
 
 

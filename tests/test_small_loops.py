@@ -14,7 +14,7 @@ from taichi_driftwood import runtime
 from taichi_driftwood.coupling.locate import ElementLocator
 from taichi_driftwood.flow import BoundarySpec, FlowParams, FlowSolver, initial
 from taichi_driftwood.grid import perturbed, sloping_bed, straight
-from taichi_driftwood.simulation import FlowGuard
+from taichi_driftwood.guards import FlowGuard
 
 
 @pytest.fixture

@@ -12,7 +12,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..analysis.log_guard import LogGuard
+from ..guards import LogGuard
 from ..analysis.monitor import LogMonitor
 from ..checkpoint import Checkpointer, checkpoint_path
 from ..config import Scene
