@@ -98,14 +98,14 @@ def _check_restart(args, scene, path) -> None:
 
 def cmd_run(args) -> int:
     scene, site = _load_scene(args)
-    from .output.hdf5 import ResultExists, check_writable, result_path
+    from .output.hdf5 import OutputError, check_writable, result_path
     path = result_path(args.out, scene.name)
     if args.restart:
         _check_restart(args, scene, path)
     else:
         try:
             check_writable(path, args.overwrite)
-        except ResultExists as err:
+        except OutputError as err:
             raise UserError(str(err)) from None
 
     from . import runtime

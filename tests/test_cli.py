@@ -185,3 +185,15 @@ def test_ctrl_c_writes_a_checkpoint_and_restart_gives_the_uninterrupted_result(t
 
     other = cli("run", SCENE, "--out", str(out), "--restart", str(checkpoint))
     assert other.returncode == 2 and other.stderr.count("\n") == 1 and "differs from the checkpoint's" in other.stderr
+
+
+def test_an_output_folder_that_is_a_file_is_refused_before_anything_runs(tmp_path):
+    """``run`` and the demo both refuse, in one line and before Taichi starts, an --out that is a file."""
+    blocker = tmp_path / "results"
+    blocker.write_text("not a folder")
+    for done in (cli("run", SCENE, "--out", str(blocker)),
+                 subprocess.run([sys.executable, "-m", "taichi_driftwood.demo", "bend", "--out", str(blocker)],
+                                capture_output=True, text=True, timeout=120,
+                                env={**os.environ, "PYTHONPATH": str(ROOT)})):
+        assert done.returncode == 2, done.stderr
+        assert done.stderr.strip() == f"error: output folder {str(blocker)!r} exists and is not a folder"

@@ -29,7 +29,7 @@ def validate(scene) -> Site:
     _check_initial(scene, grid)
     piers = _placed_piers(scene, grid)
     forest = _placed_forest(scene, grid)
-    release = _checked_logs(scene, grid, z_bed) if scene.logs is not None else None
+    release = _checked_logs(scene, grid, z_bed) if scene.has_logs else None  # logs.count = 0: no logs
     return Site(grid, z_bed, manning, piers, forest, release)
 
 
@@ -105,6 +105,9 @@ def _checked_logs(scene, grid, z_bed):
     """The seeded release poses of the logs, once the logs, their release and the DEM step are checked."""
     logs = scene.logs
     rel = logs.release
+    if rel.start >= scene.run.duration:
+        raise SceneError("logs.release.start", rel.start, f"at or after the end of the run (run.duration = "
+                                                          f"{scene.run.duration:g} s); allowed start < run.duration")
     for k, length in enumerate(logs.lengths):
         if length >= grid.length:
             raise SceneError(f"logs.lengths[{k + 1}]", length,

@@ -77,10 +77,10 @@ class Scene:
             text = path.read_text(encoding="utf-8")
         except OSError as err:
             raise SceneError("", None, f"scene file {str(path)!r}: {err.strerror or err}") from None
-        try:
-            raw = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as err:
-            raise SceneError("", None, f"scene file {str(path)!r}: not valid TOML: {err}") from None
+        except UnicodeDecodeError as err:
+            raise SceneError("", None, f"scene file {str(path)!r}: not UTF-8 text (byte {err.start}); a scene is a "
+                                       f"TOML text file") from None
+        raw = _parsed(text, f"scene file {str(path)!r}")
         info = raw.setdefault("scene", {})
         if isinstance(info, dict):
             info.setdefault("name", path.stem)
@@ -90,11 +90,7 @@ class Scene:
     @classmethod
     def from_text(cls, text: str, base_dir: str | Path | None = None) -> Scene:
         """A scene from TOML text (e.g. the ``scene`` attribute of a result file)."""
-        try:
-            raw = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as err:
-            raise SceneError("", None, f"scene text: not valid TOML: {err}") from None
-        return cls.from_dict(raw, base_dir=base_dir, source_text=text)
+        return cls.from_dict(_parsed(text, "scene text"), base_dir=base_dir, source_text=text)
 
     # ---- output ------------------------------------------------------------------------------------
     def to_dict(self) -> dict:
@@ -175,6 +171,16 @@ def find_scene(name_or_path: str | Path) -> Path:
         return shipped
     names = ", ".join(sorted(p.stem for p in SCENES_DIR.glob("*.toml")))
     raise SceneError("", None, f"scene {str(name_or_path)!r}: no such file, nor a shipped scene (shipped: {names})")
+
+
+def _parsed(text: str, what: str) -> dict:
+    """The TOML ``text`` as nested dicts; a SceneError naming ``what`` if it is not valid TOML."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise SceneError("", None, f"{what}: not valid TOML: {err}") from None
+    except RecursionError:
+        raise SceneError("", None, f"{what}: tables or arrays nested too deeply to be a scene") from None
 
 
 def _as_dict(obj):

@@ -21,6 +21,7 @@ AUTO_MAX_SUBSTEPS = 400  # dem.substeps = 'auto': the coupled flow step is at mo
 # A key a preset sets has the default preset's value as its default: what runs when the scene does not say.
 PRESET_DEFAULT = PRESETS[DEFAULT]
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+NAME_LENGTH = 200  # characters: OUT/<name>.checkpoint.h5 stays within a file system's 255-byte names
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -32,6 +33,9 @@ class SceneInfo:
         if not NAME_PATTERN.match(self.name):
             raise SceneError(join(path, "name"), self.name,
                              "must start with a letter or digit and hold only letters, digits, '_', '.', '-'")
+        if len(self.name) > NAME_LENGTH:
+            raise SceneError(join(path, "name"), f"{self.name[:20]}...", f"{len(self.name)} characters; allowed at "
+                                                                         f"most {NAME_LENGTH} (the result's file name)")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -188,15 +188,18 @@ def main(argv: list[str] | None = None) -> int:
     from .. import hide_taichi_banner
     hide_taichi_banner()  # before Taichi is imported, here and in the second process
     from ..config import SceneError
+    from ..output.hdf5 import check_writable, result_path
+    out = Path(args.out or f"out/{args.scene}")
     try:
         scene = build(args.scene, quick=args.quick, paper=args.paper, duration=args.duration, seed=args.seed)
+        check_writable(result_path(out, scene.name), overwrite=True)  # an OutputError is a ValueError
     except (SceneError, ValueError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     from .. import runtime
     runtime.init(args.arch, scene.runtime.precision, args.threads or scene.runtime.threads, quiet=True)
     print(runtime.describe(), file=sys.stderr)
-    summary = run_demo(scene, Path(args.out or f"out/{args.scene}"), progress=not args.quiet,
+    summary = run_demo(scene, out, progress=not args.quiet,
                        frame_interval=QUICK["frame_interval"] if args.quick else FRAME_INTERVAL)
     print_summary(summary)
     from ..build import EXIT_CODES

@@ -10,6 +10,7 @@ complete snapshots is ``len(/snapshots/time)`` (a field may hold one more, unfin
 from __future__ import annotations
 
 import datetime
+import os
 from pathlib import Path
 
 import h5py
@@ -37,7 +38,11 @@ DIAGNOSTICS = {  # name: (unit, meaning)
 }
 
 
-class ResultExists(FileExistsError):
+class OutputError(ValueError):
+    """The result cannot be written where it was asked for; ``str(err)`` is one line."""
+
+
+class ResultExists(OutputError):
     """The result file exists and overwriting was not asked for."""
 
 
@@ -50,7 +55,17 @@ def result_path(out_dir: str | Path, name: str) -> Path:
 
 
 def check_writable(path: str | Path, overwrite: bool) -> None:
+    """Before anything runs: the result file ``path`` can be written (its folder is made if absent)."""
     path = Path(path)
+    folder = path.parent
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"output folder {str(folder)!r} exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise OutputError(f"output folder {str(folder)!r} cannot be made: {err.strerror or err}") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputError(f"output folder {str(folder)!r} is not writable")
     if path.exists() and not overwrite:
         raise ResultExists(f"output file {str(path)!r} exists; pass --overwrite (overwrite=True) to replace it")
 

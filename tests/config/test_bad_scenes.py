@@ -131,6 +131,10 @@ CASES = [
     ("table expected", put(base(), "grid", 5), ["grid = 5: expected a table"]),
     ("missing grid file", put(base(), "grid", {"kind": "file", "file": "nowhere.npz"}),
      ['grid.file = "nowhere.npz": no such file']),
+    ("release after the run ends", put(with_logs(base(), start=150.0), "run.duration", 100.0),
+     ["logs.release.start = 150.0: at or after the end of the run (run.duration = 100 s)"]),
+    ("scene name too long for a file name", put(base(), "scene.name", "r" * 300),
+     ["scene.name = ", "300 characters; allowed at most 200"]),
 ]
 
 
@@ -170,3 +174,27 @@ def test_invalid_toml_is_one_line(tmp_path):
     with pytest.raises(SceneError, match=r"not valid TOML") as err:
         Scene.from_toml(path)
     assert "\n" not in str(err.value)
+
+
+def test_a_binary_scene_file_is_one_line(tmp_path):
+    path = tmp_path / "binary.toml"
+    path.write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(SceneError, match=r"not UTF-8 text \(byte 128\); a scene is a TOML text file") as err:
+        Scene.from_toml(path)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("nested", ["a = " + "[" * 5000 + "]" * 5000, "a = " + "{b = " * 3000 + "1" + "}" * 3000],
+                         ids=["arrays", "tables"])
+def test_toml_nested_beyond_the_parser_is_one_line(tmp_path, nested):
+    path = tmp_path / "deep.toml"
+    path.write_text(nested)
+    with pytest.raises(SceneError, match="nested too deeply to be a scene"):
+        Scene.from_toml(path)
+
+
+def test_no_logs_to_release_is_a_flow_only_scene():
+    """logs.count = 0 switches the logs off: the scene validates and builds without them."""
+    scene = Scene.from_dict(put(with_logs(base()), "logs.count", 0))
+    assert not scene.has_logs
+    assert validate(scene).release is None
