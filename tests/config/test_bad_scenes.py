@@ -198,3 +198,31 @@ def test_no_logs_to_release_is_a_flow_only_scene():
     scene = Scene.from_dict(put(with_logs(base()), "logs.count", 0))
     assert not scene.has_logs
     assert validate(scene).release is None
+
+
+def _pickled(path):
+    np.save(path.with_suffix(".npy"), np.array([{"x": 1}], dtype=object), allow_pickle=True)
+    np.savez(path, x_node=np.array([{"x": 1}], dtype=object))
+
+
+GRID_FILES = {  # name: (writes the file, part of the one-line message)
+    "pickled objects": (_pickled, "not a readable .npz of numeric arrays"),
+    "npz that is not a zip": (lambda path: path.write_bytes(b"PK not a zip at all"), "not a readable .npz"),
+    "hdf5 with a bad signature": (lambda path: path.write_bytes(b"\x89HDF-but-not-really" * 10), "not a readable HDF5 file"),
+    "numbers stored as text": (lambda path: np.savez(path, x_node=np.array([["0", "1"], ["2", "3"]]),
+                                                     y_node=np.array([["0", "0"], ["1", "1"]])),
+                               "array 'x_node' holds <U1 values; numbers expected"),
+}
+
+
+@pytest.mark.parametrize("name", list(GRID_FILES))
+def test_a_grid_file_that_is_no_grid_is_one_line(tmp_path, name):
+    write, expected = GRID_FILES[name]
+    path = tmp_path / ("grid.h5" if "hdf5" in name else "grid.npz")
+    write(path)
+    raw = put(put(base(), "grid", {"kind": "file", "file": path.name}), "initial", {"kind": "dry"})
+    raw["boundary"] = {}
+    with pytest.raises(SceneError) as err:
+        validate(Scene.from_dict(raw, base_dir=tmp_path))
+    message = str(err.value)
+    assert message.startswith("grid.file = ") and expected in message and "\n" not in message, message
