@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+import os
+
 import numpy as np
 
 from ..config import SceneError
@@ -11,6 +14,10 @@ from ..grid import Grid, GridError, PointBar, bend, from_centreline, read_arrays
 
 BED_KEYS = ("z_bed", "z_b")
 MANNING_KEYS = ("manning", "n")
+# Peak memory a cell takes: grid metrics, bed and the flow's fields and work space (f64, second order)
+# measured about 500 B (a straight flow-only channel of 2e5 and 8e5 cells); counted twice over, for the
+# logs, the output and the transients.
+BYTES_PER_CELL = 1000
 
 
 def cell_length(cfg: GridConfig) -> float:
@@ -23,11 +30,49 @@ def cell_length(cfg: GridConfig) -> float:
     return cfg.aspect * cfg.width / cfg.nj
 
 
+def centreline_length(cfg: GridConfig) -> float:
+    """The channel length [m] a generated [grid] section describes (the grid has about that / ds rows)."""
+    if cfg.kind == "straight":
+        return cfg.length
+    if cfg.kind == "bend":
+        return cfg.upstream_length + cfg.radius * math.radians(cfg.angle_deg) + cfg.downstream_length
+    if cfg.kind == "sine_meander":
+        return 0.5 * cfg.wavelength * cfg.n_bends
+    return float(np.sum(np.hypot(*np.diff(np.asarray(cfg.points, dtype=float), axis=0).T)))  # centreline
+
+
+def available_memory() -> int | None:
+    """Bytes of memory this machine can give a new process now (Linux: MemAvailable), or None."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_memory(cfg: GridConfig) -> None:
+    """Refuse, before anything is allocated, a generated grid whose cells would not fit in memory."""
+    ds = cell_length(cfg)
+    cells = max(1, round(centreline_length(cfg) / ds)) * cfg.nj
+    need, have = cells * BYTES_PER_CELL, available_memory()
+    if have is not None and need > have:
+        raise SceneError("grid.ds", ds, f"{cells:.3g} cells need about {need / 2**30:.3g} GiB and this machine has "
+                                        f"{have / 2**30:.3g} GiB available: make the cells larger (grid.ds, grid.aspect) "
+                                        f"or fewer across (grid.nj)")
+
+
 def make_grid(cfg: GridConfig) -> Grid:
     """The grid a [grid] section describes; a GridError becomes a SceneError on [grid]."""
     try:
         if cfg.kind == "file":
             return read_grid(cfg.file)
+        check_memory(cfg)
         ds = cell_length(cfg)
         if cfg.kind == "straight":
             ni = max(1, int(round(cfg.length / ds)))

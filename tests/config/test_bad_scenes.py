@@ -226,3 +226,12 @@ def test_a_grid_file_that_is_no_grid_is_one_line(tmp_path, name):
         validate(Scene.from_dict(raw, base_dir=tmp_path))
     message = str(err.value)
     assert message.startswith("grid.file = ") and expected in message and "\n" not in message, message
+
+
+def test_a_grid_too_large_for_the_machine_is_refused_before_it_is_allocated():
+    """A billion cells (a 1000 km reach at 1 m cells, 1000 across) would take about 1e12 bytes: refused
+    from the estimate (the message), not by an allocation that fails or a process that is killed."""
+    raw = put(put(put(base(), "grid.length", 1.0e6), "grid.ds", 1.0), "grid.nj", 1000)
+    raw["grid"].pop("aspect", None)
+    with pytest.raises(SceneError, match=r"^grid.ds = 1.0: 1e\+09 cells need about 931 GiB and this machine has"):
+        validate(Scene.from_dict(raw))
