@@ -159,6 +159,7 @@ class Simulation:
         self.callbacks: dict[str, Callback] = {"guard": Callback(FlowGuard(flow), IterationInterval(guard_interval))}
         self.output_writers: dict[str, Callback] = {}
         self.wall_time = 0.0  # [s] spent in run()
+        self.finished = False  # the last run() reached its stop time (no guard, no Ctrl-C stopped it)
         self._interrupted = False
         self.recovered_steps = 0  # steps the flow had to split to keep the Courant number below its limit
 
@@ -219,6 +220,7 @@ class Simulation:
             if hasattr(c.func, "initialize"):
                 c.func.initialize(self)
         self._interrupted = False
+        self.finished = False
         previous_handler = self._catch_interrupts()
         try:
             self._actuate()
@@ -227,6 +229,7 @@ class Simulation:
                 self._actuate()
                 if self._interrupted:
                     raise RunInterrupted(f"interrupted at t = {self.clock.time:.6g} s, iteration {self.clock.iteration}")
+            self.finished = True
         finally:
             if previous_handler is not None:
                 signal.signal(signal.SIGINT, previous_handler)

@@ -213,10 +213,10 @@ class HDF5Result:
         self.file.flush()
 
     def snapshot_writer(self):
-        return _Writer(self, self.write_snapshot)
+        return _Writer(self, self.write_snapshot, "snapshots")
 
     def diagnostics_writer(self):
-        return _Writer(self, self.write_diagnostics)
+        return _Writer(self, self.write_diagnostics, "diagnostics")
 
     def close(self, status: str = "finished") -> None:
         if self.file is None:
@@ -236,13 +236,22 @@ class HDF5Result:
 
 
 class _Writer:
-    """A callable on a schedule; ``close`` closes the shared file (idempotent)."""
+    """A callable on a schedule, writing rows of the ``series`` group; ``close`` closes the shared file
+    (idempotent). A run that reaches its stop time between two scheduled times gets its final state
+    written too (:meth:`finalize`, after the checkpoint of the last step, which a restart cuts back to)."""
 
-    def __init__(self, result: HDF5Result, write):
-        self.result, self._write = result, write
+    def __init__(self, result: HDF5Result, write, series: str):
+        self.result, self._write, self.series = result, write, series
 
     def __call__(self, sim) -> None:
         self._write(sim)
+
+    def finalize(self, sim) -> None:
+        if self.result.file is None or not sim.finished:
+            return  # stopped early (a guard, Ctrl-C): the rows written so far are the result
+        times = self.result.file[f"{self.series}/time"]
+        if times.shape[0] == 0 or times[-1] < sim.clock.time:
+            self._write(sim)
 
     def state_dict(self) -> dict:
         return self.result.state_dict()

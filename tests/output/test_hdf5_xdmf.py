@@ -124,3 +124,19 @@ def test_guard_stops_a_bad_state_and_keeps_what_was_written(scene, result, tmp_p
     assert list(snaps["time"]) == [start, start + interval] and np.all(np.isfinite(snaps["h"]))
     with open_result(tmp_path / f"{scene.name}.h5") as f:
         assert f["run_status"][0] == STATUS["aborted"]
+
+
+@pytest.mark.parametrize("interval, expected", [(5.0, [0.0, 5.0, 10.0, 12.0]), (50.0, [0.0, 12.0])],
+                         ids=["not_a_multiple", "longer_than_the_run"])
+def test_the_final_state_is_written_whatever_the_snapshot_interval(tmp_path, interval, expected):
+    scene = Scene.from_toml(find_scene("straight_uniform"), overrides={"run": {"duration": 12.0},
+                                                                     "output": {"snapshot_interval": interval}})
+    sim = build_simulation(scene)
+    res = add_output(sim, tmp_path, checkpoints=False)
+    sim.run(until=scene.run.duration)
+    res.close()
+    snaps = read_snapshots(tmp_path / f"{scene.name}.h5")
+    assert snaps["time"].tolist() == expected
+    assert np.array_equal(snaps["h"][-1], sim.flow.get_state()["h"])   # the state at the end, not a step before
+    with h5py.File(tmp_path / f"{scene.name}.h5", "r") as f:
+        assert f["diagnostics/time"][-1] == 12.0
