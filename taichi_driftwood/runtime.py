@@ -15,7 +15,9 @@ PRECISIONS = {"f32": ti.f32, "f64": ti.f64}
 NUMPY_REALS = {"f32": np.float32, "f64": np.float64}
 SERIAL_MAX_ITEMS = 4096  # loops over at most this many items run serialized on the cpu: see serial_loops
 
-_active: dict | None = None
+_wanted: dict | None = None  # the settings asked for
+_active: dict | None = None  # the settings in force: ``arch`` is the backend that runs (Taichi falls back to
+                             # the cpu when the one asked for is missing), ``arch_requested`` the one asked for
 
 
 def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None, debug: bool = False,
@@ -28,15 +30,15 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None, 
     the line Taichi prints on stdout (``[Taichi] Starting on arch=...``): the command line and the
     demo print :func:`describe` on stderr instead.
     """
-    global _active
+    global _active, _wanted
     if arch not in ARCHS:
         raise ValueError(f"arch = {arch!r}: allowed values are {sorted(ARCHS)}")
     if precision not in PRECISIONS:
         raise ValueError(f"precision = {precision!r}: allowed values are {sorted(PRECISIONS)}")
     wanted = {"arch": arch, "precision": precision, "threads": threads, "debug": debug}
-    if _active is not None:
-        if _active != wanted:
-            raise RuntimeError(f"Taichi is already initialised with {_active}; cannot switch to {wanted} in one process")
+    if _wanted is not None:
+        if _wanted != wanted:
+            raise RuntimeError(f"Taichi is already initialised with {_wanted}; cannot switch to {wanted} in one process")
         return _active
     kwargs = dict(arch=ARCHS[arch], default_fp=PRECISIONS[precision], offline_cache=True,
                   debug=debug, log_level=ti.WARN, random_seed=0)
@@ -44,8 +46,16 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None, 
         kwargs["cpu_max_num_threads"] = threads
     with contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext():
         ti.init(**kwargs)
-    _active = wanted
+    _wanted = wanted
+    _active = {**wanted, "arch": _arch_name(ti.lang.impl.current_cfg().arch), "arch_requested": arch}
     return _active
+
+
+def _arch_name(arch) -> str:
+    """The package's name of a Taichi backend: "cpu" for the host's (x64, arm64), else Taichi's name."""
+    if arch in (ti.x64, ti.arm64):
+        return "cpu"
+    return getattr(arch, "name", str(arch))
 
 
 def describe() -> str:
@@ -53,15 +63,17 @@ def describe() -> str:
     f64, 2 threads``."""
     if _active is None:
         raise RuntimeError("taichi_driftwood.runtime.init() has not been called")
-    line = f"taichi_driftwood {__version__} with taichi {'.'.join(map(str, ti.__version__))} on {_active['arch']}, " \
-           f"{_active['precision']}"
+    line = f"taichi_driftwood {__version__} with taichi {'.'.join(map(str, ti.__version__))} on {_active['arch']}"
+    if _active["arch"] != _active["arch_requested"]:
+        line += f" ({_active['arch_requested']} asked for, not available)"
+    line += f", {_active['precision']}"
     if _active["arch"] == "cpu":
         line += f", {ti.lang.impl.current_cfg().cpu_max_num_threads} threads"
     return line
 
 
 def active() -> dict | None:
-    """The settings Taichi was initialised with, or None before :func:`init`."""
+    """The settings in force (arch: the backend that runs), or None before :func:`init`."""
     return _active
 
 

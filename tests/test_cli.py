@@ -197,3 +197,15 @@ def test_an_output_folder_that_is_a_file_is_refused_before_anything_runs(tmp_pat
                                 env={**os.environ, "PYTHONPATH": str(ROOT)})):
         assert done.returncode == 2, done.stderr
         assert done.stderr.strip() == f"error: output folder {str(blocker)!r} exists and is not a folder"
+
+
+def test_the_result_records_the_backend_that_ran(tmp_path):
+    """``--arch cuda`` where Taichi finds no GPU falls back to the cpu: the result and the start line
+    say what ran and what was asked for."""
+    done = cli("run", SCENE, "--out", str(tmp_path), "--quiet", "--duration", "2", "--arch", "cuda")
+    assert done.returncode == 0, done.stderr
+    with h5py.File(tmp_path / f"{SCENE}.h5", "r") as f:
+        ran, asked = f.attrs["arch"], f.attrs["arch_requested"]
+    assert asked == "cuda" and ran in ("cpu", "cuda")
+    start = next(line for line in done.stderr.splitlines() if line.startswith("taichi_driftwood "))
+    assert f" on {ran}" in start and (ran == "cuda" or "(cuda asked for, not available)" in start), start

@@ -69,7 +69,8 @@ def add_output(sim: Simulation, out_dir: str | Path, *, overwrite: bool = False,
     settings = active() or {}
     result = HDF5Result(result_path(out_dir, scene.name), sim.site, scene=scene, fields=scene.output.fields,
                         overwrite=overwrite, xdmf=xdmf, resume=resume,
-                        attrs={"arch": settings.get("arch", ""), "precision": settings.get("precision", "")})
+                        attrs={"arch": settings.get("arch", ""), "arch_requested": settings.get("arch_requested", ""),
+                               "precision": settings.get("precision", "")})
     sim.add_writer("hdf5_snapshots", result.snapshot_writer(), TimeInterval(scene.output.snapshot_interval))
     sim.add_writer("hdf5_diagnostics", result.diagnostics_writer(), TimeInterval(scene.output.diagnostics_interval))
     if "logs" in sim.callbacks:
