@@ -51,8 +51,9 @@ def _merge(raw: dict, changes: dict) -> dict:
 
 
 def build(name: str = "bend", quick: bool = False, paper: bool = False, duration: float | None = None,
-          seed: int | None = None):
-    """The validated scene of the demo with its flags applied."""
+          seed: int | None = None, arch: str | None = None, threads: int | None = None):
+    """The demo's scene with its flags applied (each key and section checked, as ``run`` checks its
+    command line: --arch and --threads are the scene's runtime keys)."""
     from ..config import Scene
     if name not in SCENES:
         raise ValueError(f"demo scene = {name!r}: allowed values are {', '.join(SCENES)}")
@@ -68,13 +69,16 @@ def build(name: str = "bend", quick: bool = False, paper: bool = False, duration
         raw = _merge(raw, {"run": {"duration": duration}})
     if seed is not None:
         raw = _merge(raw, {"logs": {**raw["logs"], "release": {**raw["logs"]["release"], "seed": seed}}})
+    runtime = {k: v for k, v in (("arch", arch), ("threads", threads)) if v is not None}
+    if runtime:
+        raw = _merge(raw, {"runtime": runtime})
     return Scene.from_dict(raw, source_text=text)
 
 
 def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float = FRAME_INTERVAL,
-             parallel_reference: bool = True):
+             parallel_reference: bool = True, site=None):
     """Run the scene with logs, write every output (replacing those of an earlier run in ``out_dir``),
-    return the summary dict.
+    return the summary dict. ``site``: the scene's validate() result, if the caller has it.
 
     ``parallel_reference``: with two cores or more, the run without logs (the dam-up's baseline)
     goes on in a second process beside the coupled run (demo/reference.py); otherwise, or if the
@@ -91,7 +95,7 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
     if parallel_reference and cores_available() >= 2:
         settings = runtime.active()
         reference = ReferenceRun(scene, scene.run.duration, settings["arch"], settings["precision"])
-    site = validate(scene)
+    site = site if site is not None else validate(scene)
     grid = site.grid
     sim = build_simulation(scene, site=site)
     flow, logs, coupling, tracker = sim.flow, sim.logs, sim.coupling, sim.accumulation
@@ -181,26 +185,28 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--paper", action="store_true", help="the paper's numerics and its 20 minutes")
     p.add_argument("--duration", type=float, help="simulated seconds (overrides the scene)")
     p.add_argument("--seed", type=int, help="release seed (overrides the scene)")
-    p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "vulkan", "gpu"))
-    p.add_argument("--threads", type=int)
+    p.add_argument("--arch", choices=("cpu", "cuda", "vulkan", "gpu"), help="Taichi backend (default: cpu)")
+    p.add_argument("--threads", type=int, help="CPU threads (default: all cores)")
     p.add_argument("--quiet", action="store_true", help="no progress bar (nor progress lines in a log)")
     args = p.parse_args(argv)
     from .. import hide_taichi_banner
     hide_taichi_banner()  # before Taichi is imported, here and in the second process
+    from ..build import EXIT_CODES, validate
     from ..config import SceneError
     from ..output.hdf5 import check_writable, result_path
     out = Path(args.out or f"out/{args.scene}")
     try:
-        scene = build(args.scene, quick=args.quick, paper=args.paper, duration=args.duration, seed=args.seed)
+        scene = build(args.scene, quick=args.quick, paper=args.paper, duration=args.duration, seed=args.seed,
+                      arch=args.arch, threads=args.threads)
+        site = validate(scene)
         check_writable(result_path(out, scene.name), overwrite=True)  # an OutputError is a ValueError
     except (SceneError, ValueError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     from .. import runtime
-    runtime.init(args.arch, scene.runtime.precision, args.threads or scene.runtime.threads, quiet=True)
+    runtime.init(scene.runtime.arch, scene.runtime.precision, scene.runtime.threads, quiet=True)
     print(runtime.describe(), file=sys.stderr)
-    summary = run_demo(scene, out, progress=not args.quiet,
+    summary = run_demo(scene, out, site=site, progress=not args.quiet,
                        frame_interval=QUICK["frame_interval"] if args.quick else FRAME_INTERVAL)
     print_summary(summary)
-    from ..build import EXIT_CODES
     return EXIT_CODES[summary["status"]]

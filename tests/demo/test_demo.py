@@ -64,6 +64,21 @@ def test_an_unknown_scene_is_refused():
         main(["meander"])
 
 
+@pytest.mark.parametrize("args, expected", [
+    (["--threads", "0"], "runtime.threads = 0: out of range; allowed 1 <= threads <= 1024"),
+    (["--threads", "-3"], "runtime.threads = -3: out of range; allowed 1 <= threads <= 1024"),
+    (["--duration", "30"], "logs.release.start = 60.0: at or after the end of the run (run.duration = 30 s); allowed start < "
+                                "run.duration"),
+], ids=["no_threads", "negative_threads", "ends_before_the_release"])
+def test_the_demos_own_arguments_are_checked_as_run_checks_them(tmp_path, args, expected):
+    """One line and exit code 2, before Taichi starts: the demo's --threads and --duration go through the
+    scene's own keys and validate(), as ``run``'s do."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run([sys.executable, "-m", "taichi_driftwood.demo", "bend", "--out", str(tmp_path), *args],
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert done.returncode == 2 and done.stderr.strip() == f"error: {expected}", done.stderr
+
+
 def test_the_reference_run_in_a_second_process_equals_the_one_in_process():
     """The dam-up's baseline computed beside the coupled run is the in-process one, bit for bit."""
     from taichi_driftwood.build import validate
