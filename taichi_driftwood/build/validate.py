@@ -11,7 +11,7 @@ import dataclasses
 import numpy as np
 
 from ..config import SceneError
-from ..grid import cell_of_point, distance_to_polyline
+from ..grid import cell_of_point, channel_crossing, distance_to_polyline
 from ..kinds import SIDES
 from ..logs.params import DemParams
 from ..logs.timestep import STACK_CONTACTS, stable_dt
@@ -25,12 +25,23 @@ RELEASE_PACKING_LIMIT = 0.3  # largest fraction of the release region the logs' 
 def validate(scene) -> Site:
     """The scene's Site, laid out and checked; a scene that breaks a rule raises SceneError (one line)."""
     grid, z_bed, manning = ground(scene)
+    _check_channel(scene, grid)
     _check_boundaries(scene)
     _check_initial(scene, grid)
     piers = _placed_piers(scene, grid)
     forest = _placed_forest(scene, grid)
     release = _checked_logs(scene, grid, z_bed) if scene.has_logs else None  # logs.count = 0: no logs
     return Site(grid, z_bed, manning, piers, forest, release)
+
+
+def _check_channel(scene, grid) -> None:
+    """The channel does not overlap itself (its cells need not invert for its banks to cross)."""
+    crossing = channel_crossing(grid)
+    if crossing is not None:
+        x, y = crossing
+        raise SceneError(f"grid.{'file' if scene.grid.kind == 'file' else 'kind'}", scene.grid.file or scene.grid.kind,
+                         f"the channel crosses itself near x = {x:.6g} m, y = {y:.6g} m (its banks overlap: a bend "
+                         f"turning too far for its reaches, or a meander too tight for its width)")
 
 
 def _check_boundaries(scene) -> None:

@@ -4,8 +4,8 @@ from .bed import PointBar, sloping_bed
 from .generators import annulus, bend, from_centreline, perturbed, rotated, sine_meander, straight
 from .grid import Grid, GridError
 from .io import read_arrays, read_grid, write_grid
-from .points import cell_of_point, distance_to_polyline
+from .points import cell_of_point, channel_crossing, distance_to_polyline
 
 __all__ = ["Grid", "GridError", "PointBar", "sloping_bed", "annulus", "bend", "from_centreline", "perturbed",
            "rotated", "sine_meander", "straight", "read_arrays", "read_grid", "write_grid", "cell_of_point",
-           "distance_to_polyline"]
+           "channel_crossing", "distance_to_polyline"]

@@ -28,3 +28,36 @@ def distance_to_polyline(points: np.ndarray, x: float, y: float) -> float:
     t = np.clip(((x - a[:, 0]) * ab[:, 0] + (y - a[:, 1]) * ab[:, 1]) / np.maximum((ab ** 2).sum(axis=1), 1e-300), 0, 1)
     px, py = a[:, 0] + t * ab[:, 0], a[:, 1] + t * ab[:, 1]
     return float(np.min(np.hypot(px - x, py - y)))
+
+
+def _segments_cross(p, q, r, s) -> np.ndarray:
+    """Whether segment p[k]-q[k] properly crosses or touches r[k]-s[k] (arrays (n, 2))."""
+    def orient(a, b, c):
+        return np.sign((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    return (orient(p, q, r) != orient(p, q, s)) & (orient(r, s, p) != orient(r, s, q))
+
+
+def channel_crossing(grid: Grid) -> np.ndarray | None:
+    """A point [m] where the channel crosses itself (a bank crosses a bank, its own or the other,
+    away from its neighbouring segments), or None. The segments are hashed on cells as large as the
+    longest one, so only segments in neighbouring cells are compared."""
+    banks = [grid.bank("eta_min"), grid.bank("eta_max")]
+    starts = np.concatenate([b[:-1] for b in banks])
+    ends = np.concatenate([b[1:] for b in banks])
+    owner = np.concatenate([np.full(len(b) - 1, k) for k, b in enumerate(banks)])
+    index = np.concatenate([np.arange(len(b) - 1) for b in banks])
+    size = max(float(np.max(np.hypot(*(ends - starts).T))), 1e-9)
+    cells = np.floor(np.minimum(starts, ends) / size).astype(np.int64)
+    buckets: dict[tuple[int, int], list[int]] = {}
+    for k, (cx, cy) in enumerate(cells):
+        buckets.setdefault((int(cx), int(cy)), []).append(k)
+    pairs = []
+    for (cx, cy), members in buckets.items():
+        near = [m for dx in (-1, 0, 1) for dy in (-1, 0, 1) for m in buckets.get((cx + dx, cy + dy), ())]
+        for a in members:
+            pairs += [(a, b) for b in near if b > a and not (owner[a] == owner[b] and abs(index[a] - index[b]) <= 1)]
+    if not pairs:
+        return None
+    a, b = np.array(pairs).T
+    hit = _segments_cross(starts[a], ends[a], starts[b], ends[b])
+    return None if not hit.any() else 0.5 * (starts[a[hit][0]] + ends[a[hit][0]])

@@ -135,6 +135,13 @@ CASES = [
      ["logs.release.start = 150.0: at or after the end of the run (run.duration = 100 s)"]),
     ("scene name too long for a file name", put(base(), "scene.name", "r" * 300),
      ["scene.name = ", "300 characters; allowed at most 200"]),
+    ("a bend whose reaches cross", put(put(put(base("bend_flow"), "grid.angle_deg", 300.0), "grid.radius", 50.0),
+                                       "grid.upstream_length", 400.0),
+     ['grid.kind = "bend": the channel crosses itself near']),
+    ("a meander too tight for its width", put(base(), "grid", {"kind": "sine_meander", "wavelength": 400.0,
+                                                               "max_angle_deg": 110.0, "n_bends": 4, "width": 60.0,
+                                                               "ds": 5.0, "nj": 6}),
+     ['grid.kind = "sine_meander": the channel crosses itself near']),
 ]
 
 
