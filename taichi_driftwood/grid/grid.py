@@ -20,6 +20,7 @@ interpolation, the contravariant diagnostics of Eq. 10, and tests.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -158,9 +159,7 @@ class Grid:
         (0 at the eta_min bank, 1 at eta_max), interpolating the nodes linearly in (s, eta)."""
         s = np.asarray(s, dtype=np.float64)
         f = np.asarray(eta_fraction, dtype=np.float64)
-        xm, ym = self.centre_line()
-        s_node = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(xm), np.diff(ym)))])
-        fi = np.clip(np.interp(s, s_node, np.arange(self.ni + 1)), 0.0, self.ni)
+        fi = np.clip(np.interp(s, self.s_node_centre, np.arange(self.ni + 1)), 0.0, self.ni)
         fj = np.clip(f * self.nj, 0.0, self.nj)
         i0 = np.minimum(np.floor(fi).astype(int), self.ni - 1)
         j0 = np.minimum(np.floor(fj).astype(int), self.nj - 1)
@@ -172,9 +171,20 @@ class Grid:
 
         return np.stack([bilinear(self.x_node), bilinear(self.y_node)], axis=-1)
 
+    @cached_property
+    def s_node_centre(self) -> np.ndarray:
+        """(ni+1,) distance down the centre eta-line at its nodes [m] (point_at interpolates in it)."""
+        xm, ym = self.centre_line()
+        return np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(xm), np.diff(ym)))])
+
+    @cached_property
+    def _tangent_offset(self) -> float:
+        """Half the mean cell length [m]: tangent_at differences the centreline over it."""
+        return 0.5 * float(np.mean(np.diff(self.s_cell))) if self.ni > 1 else 1.0
+
     def tangent_at(self, s) -> np.ndarray:
         """Unit vector(s) down the channel at centreline distance ``s`` [m]."""
-        ds = 0.5 * float(np.mean(np.diff(self.s_cell))) if self.ni > 1 else 1.0
+        ds = self._tangent_offset
         p = self.point_at(np.asarray(s) + ds, 0.5) - self.point_at(np.asarray(s) - ds, 0.5)
         return p / np.linalg.norm(p, axis=-1, keepdims=True)
 

@@ -15,6 +15,7 @@ import numpy as np
 from ..grid import cell_of_point, distance_to_polyline
 
 MAX_TRIES_PER_LOG = 2000
+BANK_ROWS_BEYOND = 2  # bank segments looked at beyond the rows a log can reach (cell_of_point checks the rows)
 
 
 class ReleaseError(ValueError):
@@ -48,6 +49,27 @@ def _segment_gaps(p, q, P, Q) -> np.ndarray:
     return np.where(crossing, 0.0, gaps)
 
 
+class _CentreHash:
+    """The centres of the logs placed so far, hashed on square cells of side ``reach``: every centre
+    within ``reach`` of a point lies in its cell or one of the 8 around it."""
+
+    def __init__(self, reach: float):
+        self.reach = max(reach, 1e-9)
+        self.cells: dict[tuple[int, int], list[int]] = {}
+
+    def _cell(self, xy) -> tuple[int, int]:
+        return int(np.floor(xy[0] / self.reach)), int(np.floor(xy[1] / self.reach))
+
+    def add(self, index: int, xy) -> None:
+        self.cells.setdefault(self._cell(xy), []).append(index)
+
+    def around(self, xy) -> np.ndarray:
+        """Indices of the centres in the 3 x 3 cells around ``xy``, in the order they were placed."""
+        cx, cy = self._cell(xy)
+        found = [i for dx in (-1, 0, 1) for dy in (-1, 0, 1) for i in self.cells.get((cx + dx, cy + dy), ())]
+        return np.array(sorted(found), dtype=np.int64)
+
+
 def _rows_near(grid, s: float, reach: float) -> slice:
     """The cell rows within ``reach`` metres of centreline distance ``s``: where a log centred at s
     can end (a half-length along a line moves the centreline distance by at most the half-length
@@ -70,7 +92,9 @@ def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int
     lengths = np.asarray(lengths, dtype=np.float64)
     banks = [grid.bank("eta_min"), grid.bank("eta_max")]
     ends = np.empty((len(lengths), 2, 2))  # (log, end, xy) of the logs placed so far
-    centroids, angles = [], []
+    centres = np.empty((len(lengths), 2))
+    placed = _CentreHash(float(lengths.max(initial=0.0)) + diameter + gap)  # any log that can come within reach
+    angles = []
     for k, length in enumerate(lengths):
         for _ in range(MAX_TRIES_PER_LOG):
             s = rng.uniform(*s_range)
@@ -80,19 +104,22 @@ def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int
             half = 0.5 * length * np.array([np.cos(a), np.sin(a)])
             p, q = c - half, c + half
             clear = 0.5 * diameter + gap
-            if any(distance_to_polyline(bank, *e) < clear for e in (p, q, c) for bank in banks):
-                continue
             rows = _rows_near(grid, s, length + diameter)
+            near_banks = [bank[max(rows.start - BANK_ROWS_BEYOND, 0):rows.stop + 1 + BANK_ROWS_BEYOND] for bank in banks]
+            if any(distance_to_polyline(bank, *e) < clear for e in (p, q, c) for bank in near_banks):
+                continue
             if cell_of_point(grid, *p, rows) is None or cell_of_point(grid, *q, rows) is None:  # out of the channel
                 continue
-            n = len(centroids)
-            if n:  # only logs whose centres are near enough can come within diameter + gap
-                near = np.flatnonzero(np.hypot(*(np.asarray(centroids) - c).T)
-                                      < 0.5 * (length + lengths[:n]) + diameter + gap)
+            candidates = placed.around(c)
+            if candidates.size:  # only logs whose centres are near enough can come within diameter + gap
+                near = candidates[np.hypot(*(centres[candidates] - c).T)
+                                  < 0.5 * (length + lengths[candidates]) + diameter + gap]
                 if near.size and np.any(_segment_gaps(p, q, ends[near, 0], ends[near, 1]) < diameter + gap):
                     continue
+            n = len(angles)
             ends[n] = (p, q)
-            centroids.append(c)
+            centres[n] = c
+            placed.add(n, c)
             angles.append(a)
             break
         else:
@@ -100,4 +127,5 @@ def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int
                 f"logs.release: could not place log {k + 1} of {len(lengths)} ({length:g} m) clear of the others and wholly "
                 f"in the channel with its centre in "
                 f"s = {list(s_range)} m, eta = {list(eta_range)}; enlarge the region or release fewer logs")
-    return LogPose(np.array(centroids), np.array(angles), lengths)
+    centroids = centres[:len(angles)]
+    return LogPose(centroids, np.array(angles), lengths)
