@@ -27,26 +27,27 @@ def cross(a, b):
 
 
 @ti.func
-def spring_dashpot(spring, du, stiffness, damping, mu, dt, no_tension: ti.template()):
-    """Eq. 4: incremental springs plus dashpots, normal and tangential, with a Coulomb limit.
+def spring_dashpot(overlap, spring_s, du, stiffness, damping, mu, dt, no_tension: ti.template()):
+    """Eq. 4: springs plus dashpots, normal and tangential, with a Coulomb limit.
 
-    ``spring`` = (e_n, e_s) before the step, ``du`` = (du_n, du_s), ``stiffness`` = (k_n, k_s),
-    ``damping`` = (eta_n, eta_s). Returns (force, spring): force = (f_n, f_s) and the springs after
-    the step. No tension (Cundall): neither the normal spring nor the normal force pulls. Coulomb
+    ``overlap`` > 0 [m], ``spring_s`` = e_s before the step, ``du`` = (du_n, du_s), ``stiffness`` =
+    (k_n, k_s), ``damping`` = (eta_n, eta_s). The normal spring of the linear law is e_n = k_n
+    overlap: Eq. 4's sum of k_n du_n dt from first touch, taken from the geometry so that it keeps
+    no history (a state set anew, a restart or logs placed overlapping hold the same force). The
+    tangential spring is incremental, e_s <- e_s + k_s du_s dt. Returns (force, spring_s): force =
+    (f_n, f_s) and e_s after the step. No tension (Cundall): the normal force does not pull. Coulomb
     (Cundall and Strack 1979): when |f_s| would exceed mu f_n the contact slides, f_s = mu f_n with
     the sign of the trial force, the tangential spring carries it and its dashpot is off.
     """
-    new_spring = spring + stiffness * du * dt
-    if ti.static(no_tension):
-        new_spring[0] = ti.max(new_spring[0], 0.0)
-    force = new_spring + damping * du
+    spring = ti.Vector([stiffness[0] * overlap, spring_s + stiffness[1] * du[1] * dt])
+    force = spring + damping * du
     if ti.static(no_tension):
         force[0] = ti.max(force[0], 0.0)
     limit = mu * ti.max(force[0], 0.0)
     if ti.abs(force[1]) > limit:
         force[1] = ti.math.sign(force[1]) * limit
-        new_spring[1] = force[1]
-    return force, new_spring
+        spring[1] = force[1]
+    return force, spring[1]
 
 
 @ti.func

@@ -2,7 +2,8 @@
 
 What never changes (reference shapes, masses, obstacles and their bins) is set up once; what
 evolves is the log state (centroid, angle, velocity, angular velocity), the element state rebuilt
-from it, and the contact springs. One DEM step is, in the order of the equations:
+from it, and the tangential contact springs (the normal spring follows from the overlap). One DEM
+step is, in the order of the equations:
 
     relist neighbours              Verlet lists from the hashed cells (neighbours.py), and of the
                                    obstacles from their static bins, only for the logs that moved
@@ -144,23 +145,23 @@ class LogSystem:
         self.draft = ti.field(float, n)                    # draft when afloat [m]
         self.afloat_wet_fraction = ti.field(float, n)      # wetted frontal fraction when afloat
         # Verlet lists: elements of other logs within r_i + r_j + skin when listed, ascending, each
-        # with the springs (e_n, e_s) [N] of its contact (zero while apart); the serial loop keeps
+        # with the tangential spring e_s [N] of its contact (zero while apart); the serial loop keeps
         # half lists (partners j > i only, see element_forces)
         self.neighbour = ti.field(ti.i32, (n, listed))
         self.n_neighbours = ti.field(ti.i32, n)
-        self.neighbour_spring = ti.Vector.field(2, float, (n, listed))
+        self.neighbour_spring_s = ti.field(float, (n, listed))
         self.listed_at = ti.Vector.field(2, float, n)      # element centre when listed, where the hash bins it [m]
         self.list_open = ti.field(ti.i8, n)                # 1: the list is being rebuilt (springs set aside)
         # Verlet lists of obstacles: those an element may touch before it has moved skin/2 (ascending id)
         self.obstacle_listed = ti.field(ti.i32, (n, held))
         self.n_obstacles_listed = ti.field(ti.i32, n)
         self.kept_partner = ti.field(ti.i32, (n, cap))     # springs kept while a list is rebuilt
-        self.kept_spring = ti.Vector.field(2, float, (n, cap))
+        self.kept_spring_s = ti.field(float, (n, cap))
         self.n_kept = ti.field(ti.i32, n)                  # springs kept aside for the relist in progress
         self.n_element_contacts = ti.field(ti.i32, n)      # element-element contacts of the last step
         # obstacle contacts, double-buffered (read one parity, write the other), ascending obstacle id
         self.obstacle_partner = ti.field(ti.i32, (HISTORY_SLOTS, n, held))
-        self.obstacle_spring = ti.Vector.field(2, float, (HISTORY_SLOTS, n, held))  # (e_n, e_s) [N]
+        self.obstacle_spring_s = ti.field(float, (HISTORY_SLOTS, n, held))  # tangential spring e_s [N]
         self.n_obstacle_contacts = ti.field(ti.i32, (HISTORY_SLOTS, n))
         self.parity = ti.field(ti.i32, ())                 # which obstacle history slot is current
         self.relist_now = ti.field(ti.i32, ())             # RELIST_STALE, RELIST_ALL: lists rebuilt in this step
@@ -203,15 +204,16 @@ class LogSystem:
     # ---------------------------------------------------------------- the step
     @ti.func
     def keep_springs(self, i):
-        """Set aside the springs of element i's listed contacts (non-zero: touching), ascending,
-        for :meth:`finish_list` to carry to the new list."""
+        """Set aside the tangential springs of element i's listed contacts, ascending, for
+        :meth:`finish_list` to carry to the new list: the non-zero ones (a zero spring carried is a
+        new contact's)."""
         kept = 0
         for s in range(self.n_neighbours[i]):
-            spring = self.neighbour_spring[i, s]
-            if spring[0] != 0.0 or spring[1] != 0.0:
+            spring_s = self.neighbour_spring_s[i, s]
+            if spring_s != 0.0:
                 if kept < self.params.contact_capacity:
                     self.kept_partner[i, kept] = self.neighbour[i, s]
-                    self.kept_spring[i, kept] = spring
+                    self.kept_spring_s[i, kept] = spring_s
                     kept += 1
                 else:
                     ti.atomic_add(self.contact_overflow[None], 1)
@@ -312,11 +314,11 @@ class LogSystem:
             j = self.neighbour[i, s]
             while t < kept and self.kept_partner[i, t] < j:
                 t += 1
-            carried = ti.Vector([0.0, 0.0])
+            carried = 0.0
             if t < kept:
                 if self.kept_partner[i, t] == j:
-                    carried = self.kept_spring[i, t]
-            self.neighbour_spring[i, s] = carried
+                    carried = self.kept_spring_s[i, t]
+            self.neighbour_spring_s[i, s] = carried
 
     @ti.func
     def list_obstacles(self, i):
@@ -479,8 +481,8 @@ class LogSystem:
 
     @ti.func
     def find_obstacle_contacts(self, i, old, new):
-        """Obstacles overlapping element i, from its Verlet list (ascending id), with the springs
-        carried from the last step: a contact that lasts keeps its springs, a new one starts
+        """Obstacles overlapping element i, from its Verlet list (ascending id), with the tangential
+        springs carried from the last step: a contact that lasts keeps its spring, a new one starts
         unloaded, one that opened is forgotten (both lists ascending: a merge)."""
         x, r = self.position[i], self.radius[i]
         n = 0
@@ -492,32 +494,32 @@ class LogSystem:
                 if n < self.params.contact_capacity:
                     while t < self.n_obstacle_contacts[old, i] and self.obstacle_partner[old, i, t] < o:
                         t += 1
-                    carried = ti.Vector([0.0, 0.0])
+                    carried = 0.0
                     if t < self.n_obstacle_contacts[old, i]:
                         if self.obstacle_partner[old, i, t] == o:
-                            carried = self.obstacle_spring[old, i, t]
+                            carried = self.obstacle_spring_s[old, i, t]
                     self.obstacle_partner[new, i, n] = o
-                    self.obstacle_spring[new, i, n] = carried
+                    self.obstacle_spring_s[new, i, n] = carried
                     n += 1
                 else:
                     ti.atomic_add(self.contact_overflow[None], 1)
         self.n_obstacle_contacts[new, i] = n
 
     @ti.func
-    def contact_force(self, spring, u, w, arm, u_j, w_j, arm_j, normal):
-        """Eq. 4 for one contact: (force on i as a vector, f_s, springs after the step)."""
+    def contact_force(self, overlap, spring_s, u, w, arm, u_j, w_j, arm_j, normal):
+        """Eq. 4 for one contact: (force on i as a vector, f_s, tangential spring after the step)."""
         stiffness = ti.Vector([self.params.k_n, self.params.k_s])
         damping = ti.Vector([self.params.eta_n, self.params.eta_s])
         du = pair_relative_velocity(u, w, arm, u_j, w_j, arm_j, normal)
-        f, new_spring = spring_dashpot(spring, du, stiffness, damping, self.params.mu, self.params.dt,
-                                       self.params.no_tension)
-        return contact_force_on_element(f, normal), f[1], new_spring
+        f, new_spring_s = spring_dashpot(overlap, spring_s, du, stiffness, damping, self.params.mu, self.params.dt,
+                                         self.params.no_tension)
+        return contact_force_on_element(f, normal), f[1], new_spring_s
 
     @ti.func
     def contact_forces(self, i, slot, pair_once: ti.template()):
         """Eq. 4 and Eq. 3: sum over element i's contacts (listed neighbours that overlap, in
         ascending order, then obstacles) of the spring-dashpot force and of its torque about i's
-        centre; springs updated in place. Returns (force, torque, largest overlap).
+        centre; tangential springs updated in place. Returns (force, torque, largest overlap).
 
         ``pair_once`` (serial loop, half lists): the sums start from what the lower partners
         k < i already put into force[i] and torque[i], and each pair (i, j > i) is evaluated once,
@@ -543,9 +545,9 @@ class LogSystem:
                     normal = gap / distance
                 overlap = reach - distance
                 arm, arm_j = r - 0.5 * overlap, self.radius[j] - 0.5 * overlap
-                force, f_s, spring = self.contact_force(self.neighbour_spring[i, s], u, w, arm, self.velocity[j],
-                                                        self.spin[j], arm_j, normal)
-                self.neighbour_spring[i, s] = spring
+                force, f_s, spring_s = self.contact_force(overlap, self.neighbour_spring_s[i, s], u, w, arm,
+                                                          self.velocity[j], self.spin[j], arm_j, normal)
+                self.neighbour_spring_s[i, s] = spring_s
                 total += force
                 torque -= arm * f_s
                 deepest = ti.max(deepest, overlap)
@@ -556,14 +558,14 @@ class LogSystem:
                     self.n_element_contacts[j] += 1
                     self.overlap_peak[j] = ti.max(self.overlap_peak[j], overlap)
             else:
-                self.neighbour_spring[i, s] = ti.Vector([0.0, 0.0])
+                self.neighbour_spring_s[i, s] = 0.0
         if ti.static(self.obstacles.count > 0):
             for s in range(self.n_obstacle_contacts[slot, i]):
                 overlap, normal = self.obstacles.contact(self.obstacle_partner[slot, i, s], x, r)
                 arm = r - 0.5 * overlap
-                force, f_s, spring = self.contact_force(self.obstacle_spring[slot, i, s], u, w, arm,
-                                                        ti.Vector([0.0, 0.0]), 0.0, 0.0, normal)
-                self.obstacle_spring[slot, i, s] = spring
+                force, f_s, spring_s = self.contact_force(overlap, self.obstacle_spring_s[slot, i, s], u, w, arm,
+                                                          ti.Vector([0.0, 0.0]), 0.0, 0.0, normal)
+                self.obstacle_spring_s[slot, i, s] = spring_s
                 total += force
                 torque -= arm * f_s
                 deepest = ti.max(deepest, overlap)
@@ -887,8 +889,8 @@ class LogSystem:
     @ti.kernel
     def _write_log_state(self, state: ti.types.ndarray()):
         """Set every log from rows (x, y, angle, u, v, omega), rebuild its elements (Eq. 8 with
-        R = -omega), every log back in play (none retired), and forget the contact springs; the
-        next step relists every element."""
+        R = -omega), every log back in play (none retired), and forget the tangential springs (the
+        normal ones follow from the overlaps); the next step relists every element."""
         self.relist_now[None] = RELIST_ALL
         for l in range(self.n_logs):
             self.retired[l] = ti.i8(0)
@@ -962,7 +964,7 @@ class LogSystem:
                                f"DemParams.bucket_capacity (now {self.hash.capacity})")
 
     def state_dict(self) -> dict:
-        """The whole DEM state for a checkpoint, bit for bit: log and element state, contact springs,
+        """The whole DEM state for a checkpoint, bit for bit: log and element state, tangential springs,
         neighbour lists and their hash (a restored run relists exactly when the saved one would)."""
         return {"fields": field_arrays(self), "hash": field_arrays(self.hash),
                 "obstacles": field_arrays(self.obstacles), "steps": self.steps}
@@ -974,7 +976,8 @@ class LogSystem:
         self.steps = int(state["steps"])
 
     def set_log_state(self, centroid, angle, velocity, omega):
-        """Set every log's state (arrays (n,2), (n,), (n,2), (n,)); contact springs are forgotten."""
+        """Set every log's state (arrays (n,2), (n,), (n,2), (n,)); the tangential contact springs are
+        forgotten, the normal ones follow from the overlaps (Eq. 4 from the geometry)."""
         n = self.n_logs
         state = np.hstack([np.reshape(centroid, (n, 2)), np.reshape(angle, (n, 1)),
                            np.reshape(velocity, (n, 2)), np.reshape(omega, (n, 1))])

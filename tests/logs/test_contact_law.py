@@ -18,52 +18,53 @@ ROUND_OFF = 1e-12   # f64 arithmetic of a few operations on O(1e3) values
 P = DemParams()
 
 
-def spring_dashpot_reference(spring, du, no_tension):
-    """Eq. 4 with Coulomb sliding (Cundall-Strack) and the no-tension clip, in NumPy."""
-    k = np.array([P.k_n, P.k_s])
-    eta = np.array([P.eta_n, P.eta_s])
-    new = spring + k * du * P.dt
-    if no_tension:
-        new[0] = max(new[0], 0.0)
-    force = new + eta * du
+def spring_dashpot_reference(overlap, spring_s, du, no_tension):
+    """Eq. 4 with the normal spring k_n overlap, the incremental tangential spring, Coulomb sliding
+    (Cundall-Strack) and the no-tension clip, in NumPy."""
+    spring = np.array([P.k_n * overlap, spring_s + P.k_s * du[1] * P.dt])
+    force = spring + np.array([P.eta_n, P.eta_s]) * du
     if no_tension:
         force[0] = max(force[0], 0.0)
     limit = P.mu * max(force[0], 0.0)
     if abs(force[1]) > limit:
         force[1] = math.copysign(limit, force[1])
-        new[1] = force[1]
-    return force, new
+        spring[1] = force[1]
+    return force, spring[1]
 
 
 @pytest.mark.parametrize("no_tension", [True, False])
 def test_spring_dashpot_matches_numpy(no_tension):
     rng = np.random.default_rng(1)
     n = 200
-    springs = rng.normal(0.0, 2e3, (n, 2))
+    overlaps = rng.uniform(0.0, 4e-3, n)
+    springs = rng.normal(0.0, 2e3, n)
     dus = rng.normal(0.0, 1.0, (n, 2))
-    springs_in = ti.Vector.field(2, float, n)
+    overlaps_in = ti.field(float, n)
+    springs_in = ti.field(float, n)
     dus_in = ti.Vector.field(2, float, n)
     forces = ti.Vector.field(2, float, n)
-    springs_out = ti.Vector.field(2, float, n)
+    springs_out = ti.field(float, n)
+    overlaps_in.from_numpy(overlaps)
     springs_in.from_numpy(springs)
     dus_in.from_numpy(dus)
 
     @ti.kernel
     def run():
         for i in range(n):
-            f, s = spring_dashpot(springs_in[i], dus_in[i], ti.Vector([P.k_n, P.k_s]),
+            f, s = spring_dashpot(overlaps_in[i], springs_in[i], dus_in[i], ti.Vector([P.k_n, P.k_s]),
                                   ti.Vector([P.eta_n, P.eta_s]), P.mu, P.dt, no_tension)
             forces[i] = f
             springs_out[i] = s
 
     run()
-    slid = 0
+    slid = clipped = 0
     for i in range(n):
-        force, new = spring_dashpot_reference(springs[i], dus[i], no_tension)
+        force, new = spring_dashpot_reference(overlaps[i], springs[i], dus[i], no_tension)
         np.testing.assert_allclose(forces.to_numpy()[i], force, rtol=ROUND_OFF, atol=ROUND_OFF)
-        np.testing.assert_allclose(springs_out.to_numpy()[i], new, rtol=ROUND_OFF, atol=ROUND_OFF)
-        slid += abs(force[1]) < abs(springs[i][1] + P.k_s * dus[i][1] * P.dt + P.eta_s * dus[i][1])
-    assert 0 < slid < n   # both sticking and sliding contacts were exercised
+        assert springs_out.to_numpy()[i] == pytest.approx(new, rel=ROUND_OFF, abs=ROUND_OFF)
+        slid += abs(force[1]) < abs(springs[i] + P.k_s * dus[i][1] * P.dt + P.eta_s * dus[i][1])
+        clipped += P.k_n * overlaps[i] + P.eta_n * dus[i][0] < 0.0
+    assert 0 < slid < n and 0 < clipped < n   # sticking, sliding and pulling contacts were exercised
 
 
 def test_element_drag_matches_eq1():

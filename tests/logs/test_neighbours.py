@@ -39,8 +39,7 @@ def test_hashed_search_finds_exactly_the_brute_force_contacts():
 
 def test_device_hash_equals_host_hash():
     system = random_heap(10, seed=5, features=NO_DRAG)
-    system.advance(1)
-    x_before = system.element_positions()   # binned at the start of the next step
+    x_before = system.element_positions()   # binned at the start of the next step (its relist)
     system.advance(1)
     cells = cells_host(x_before, system.cell_size)
     np.testing.assert_array_equal(system.hash.cell.to_numpy(), cells)
@@ -98,9 +97,24 @@ def test_obstacle_bins_hold_every_obstacle_near_an_element():
     assert system.contact_count() >= 50
 
 
+def assert_same_motion(a: LogSystem, b: LogSystem) -> None:
+    """The element states of two runs of one scene that list differently: bitwise without fast math
+    (TI_FAST_MATH=0). With it (Taichi's default), a log with nothing listed moves alone in one run
+    (skin 0, or no partner left) and goes through the element loop in the other, which the compiler
+    may contract differently (docs/logs.md, Logs that move alone): there to round-off, far below
+    what a missed or a spurious contact changes (0.1-3 m/s)."""
+    if ti.lang.impl.current_cfg().fast_math:
+        np.testing.assert_allclose(a.element_positions(), b.element_positions(), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(a.element_velocities(), b.element_velocities(), rtol=0, atol=1e-12)
+    else:
+        np.testing.assert_array_equal(a.element_positions(), b.element_positions())
+        np.testing.assert_array_equal(a.element_velocities(), b.element_velocities())
+
+
 def test_verlet_skin_changes_nothing_but_the_cost():
     """Listing with a skin (relisted after skin/2 of motion) finds the contacts of a search every
-    step (skin 0): the same jam at 3 m/s gives bitwise the same state, with far fewer relists."""
+    step (skin 0): the same jam at 3 m/s gives the same state (assert_same_motion), with far fewer
+    relists."""
     def run(skin):
         system = random_heap(30, seed=7, params=DemParams(skin=skin, loop="serial"),
                              obstacles=straight_channel(8.0, n=9, circles=[[4.0, 4.0, 0.5]]))
@@ -111,8 +125,7 @@ def test_verlet_skin_changes_nothing_but_the_cost():
         return system
     every_step, listed = run(0.0), run(None)
     assert listed.skin > 0 and listed.contact_count() > 10
-    np.testing.assert_array_equal(every_step.element_positions(), listed.element_positions())
-    np.testing.assert_array_equal(every_step.element_velocities(), listed.element_velocities())
+    assert_same_motion(every_step, listed)
 
 
 def carried_heap(partial_relist_max: float, skin: float | None = None, relist_along: float = 1.0) -> LogSystem:
@@ -169,9 +182,9 @@ def test_partial_relists_list_exactly_the_pairs_within_the_listing_distance(reli
 
 def test_relisting_the_moved_logs_alone_changes_nothing_but_the_cost():
     """Relisting only the logs that moved skin/2 (and the retired ones), in the heap above with a
-    log retired on the way, gives bitwise the state of rebuilding every list at every relist, of
-    relisting with them the logs that moved a fifth or half of skin/2 (relist_along), and of a
-    search at every step (skin 0)."""
+    log retired on the way, gives the state (assert_same_motion) of rebuilding every list at every
+    relist, of relisting with them the logs that moved a fifth or half of skin/2 (relist_along), and
+    of a search at every step (skin 0)."""
     def run(partial_relist_max, skin=None, relist_along=1.0):
         system = carried_heap(partial_relist_max, skin, relist_along)
         system.advance(300)
@@ -187,8 +200,7 @@ def test_relisting_the_moved_logs_alone_changes_nothing_but_the_cost():
     every = every_step.relist_counts()
     assert full.relist_counts()["partial"] == 0 and every["full"] + every["partial"] == 600   # skin 0: each step
     for other in (full, every_step, *along):
-        np.testing.assert_array_equal(partial.element_positions(), other.element_positions())
-        np.testing.assert_array_equal(partial.element_velocities(), other.element_velocities())
+        assert_same_motion(partial, other)
         assert partial.contact_count() == other.contact_count()
 
 
@@ -212,7 +224,7 @@ def test_advance_in_pieces_equals_advance_at_once():
     loose.advance(50)
     state = loose.log_state()
     centroid = state["centroid"].copy()
-    centroid[1] = centroid[0] + [0.05, 0.1]     # log 1 laid onto log 0, all at rest: nothing moves
+    centroid[1] = centroid[0] + [0.05, 0.1]     # log 1 laid onto log 0, all at rest
     loose.set_log_state(centroid, state["angle"], np.zeros_like(centroid), np.zeros(len(centroid)))
     expected = brute_force_contacts(loose)
     loose.advance(1)
