@@ -18,8 +18,9 @@ import numpy as np
 
 from . import __version__
 
-CHECKPOINT_VERSION = 4  # 2: LogSystem.alone (session 9); 3: LogSystem.relist_tally (session 10);
-                        # 4: LogSystem keeps the tangential springs alone (the normal one is k_n overlap)
+CHECKPOINT_VERSION = 5  # 2: LogSystem.alone (session 9); 3: LogSystem.relist_tally (session 10);
+                        # 4: LogSystem keeps the tangential springs alone (the normal one is k_n overlap);
+                        # 5: LogSystem records the last step's contacts (contact_forces)
 LIST_MARK = "python_list"   # attribute of a dataset that was a list
 
 

@@ -66,6 +66,13 @@ def contact_force_on_element(force, normal):
 
 
 @ti.func
+def contact_record(spring_s, overlap, force, normal):
+    """What a contact leaves of its step (LogSystem.contact_forces): the tangential spring e_s after
+    the step, the overlap, (f_n, f_s) and the unit normal."""
+    return ti.Vector([spring_s, overlap, force[0], force[1], normal[0], normal[1]])
+
+
+@ti.func
 def drag_factor(rho_w, C_D, diameter):
     """1/2 rho C_D A2 d^2 of Eq. 1 [kg/m]: the drag is this times |u - u_i| (u - u_i)."""
     return 0.5 * rho_w * C_D * A2 * diameter * diameter

@@ -83,6 +83,19 @@ class Obstacles:
             owns.append(flags)
         return np.vstack(starts), np.vstack(ends), np.vstack(normals), np.concatenate(owns)
 
+    def kinds_and_indices(self, ids) -> tuple[np.ndarray, np.ndarray]:
+        """The obstacles of the contact search's ids (bank segments, left bank first, then circles,
+        then rectangles: :func:`static_bins`) as (kind: "left_bank", "right_bank", "circle" or
+        "rectangle"; index within the kind: segment k joins vertices k and k + 1 of its bank, circles
+        and rectangles are rows of their arrays)."""
+        ids = np.asarray(ids, dtype=np.int64)
+        left = 0 if self.left_bank is None else len(self.left_bank) - 1
+        right = 0 if self.right_bank is None else len(self.right_bank) - 1
+        starts = np.cumsum([0, left, right, len(self.circles)])   # first id of each kind
+        names = np.array(["left_bank", "right_bank", "circle", "rectangle"])
+        kind = np.searchsorted(starts, ids, side="right") - 1
+        return names[kind], ids - starts[kind]
+
 
 def _segment_distance(points, a, b):
     ab = b - a

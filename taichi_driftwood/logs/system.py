@@ -11,7 +11,7 @@ step is, in the order of the equations:
                                    those that moved relist_along of it (serial loop; every list
                                    once they hold more than partial_relist_max of the elements, in
                                    the parallel loop, and after set_log_state)
-    contact_forces                 Eq. 4 with other logs and obstacles, gathered per element (parallel
+    contact_force_sums             Eq. 4 with other logs and obstacles, gathered per element (parallel
                                    loop) or each pair once with its reaction scattered (serial loop)
     drag, bed friction             Eq. 1 and grounding, added to the element force
     rigid_correction               Eqs. 5-8, then Eq. 9 for the log as a whole (exact shape)
@@ -32,8 +32,8 @@ import taichi as ti
 
 from .. import runtime
 from ..state import field_arrays, load_field_arrays, read_prefix
-from .contacts import (contact_force_on_element, cross, drag_factor, element_drag, pair_relative_velocity,
-                       spring_dashpot)
+from .contacts import (contact_force_on_element, contact_record, cross, drag_factor, element_drag,
+                       pair_relative_velocity, spring_dashpot)
 from .grounding import bed_friction, bed_normal_force, draft_fraction, frontal_wet_fraction, wet_frontal_fraction
 from .neighbours import HALF_STENCIL, NEIGHBOUR_CELLS, CellHash, bucket_of
 from .obstacles import ObstacleField, Obstacles
@@ -42,12 +42,23 @@ from .rigid import axis_of, rigid_velocity, wrap_angle
 from .shapes import LogShape, reference_log
 
 HISTORY_SLOTS = 2          # contact histories are double-buffered: read one parity, write the other
+RECORD = 6                 # a contact of the last step (contacts.contact_record): e_s, overlap [m],
+                           # f_n, f_s [N], unit normal (x, y)
 DEEP_WATER = math.inf      # flow depth [m] before the coupling sets one: every element floats
 BUCKET_BASE = 8            # auto bucket capacity: BUCKET_BASE (1 + (cell / smallest diameter)^2)
 NEIGHBOUR_BASE = 8         # auto neighbour capacity: NEIGHBOUR_BASE (listing distance / smallest diameter)^2
 RELIST_STALE = 1           # relist_now: the lists of the stale logs are rebuilt in this step
 RELIST_ALL = 2             # relist_now: every list is rebuilt (after set_log_state)
 REJOINING = 2              # alone: the log got a partner in this step's partial relist
+
+
+def contact_table(records: np.ndarray) -> dict[str, np.ndarray]:
+    """The columns of :meth:`LogSystem.contact_forces` from contact records (RECORD): the force on the
+    element is -(f_n n + f_s t), t = z x n (contacts.contact_force_on_element)."""
+    f_n, f_s, normal = records[:, 2], records[:, 3], records[:, 4:6]
+    tangent = np.stack([-normal[:, 1], normal[:, 0]], axis=1)
+    return {"overlap": records[:, 1], "normal": normal, "normal_force": f_n, "tangential_force": f_s,
+            "tangential_spring": records[:, 0], "force": -(f_n[:, None] * normal + f_s[:, None] * tangent)}
 
 
 class CapacityError(RuntimeError):
@@ -97,6 +108,7 @@ class LogSystem:
         self.hash = CellHash(self.n_elements, self.cell_size, capacity)
         self._log_mass_host = np.array([ref.mass for ref in logs])
         self._log_inertia_host = np.array([ref.inertia for ref in logs])
+        self._log_of_host = np.repeat(np.arange(self.n_logs), counts)
         # the integer columns (log of each element; first element and count of each log) stay exact in
         # f32 up to 2^24 elements
         first = np.concatenate([[0], np.cumsum(counts)[:-1]])
@@ -163,6 +175,14 @@ class LogSystem:
         self.obstacle_partner = ti.field(ti.i32, (HISTORY_SLOTS, n, held))
         self.obstacle_spring_s = ti.field(float, (HISTORY_SLOTS, n, held))  # tangential spring e_s [N]
         self.n_obstacle_contacts = ti.field(ti.i32, (HISTORY_SLOTS, n))
+        # the last step's contacts, when recorded (record_contacts): element i's touching pairs from its
+        # own list (ascending partner), and its obstacle contacts (as the current slot of obstacle_partner)
+        self.pair_partner = ti.field(ti.i32, (n, cap))
+        self.pair_record = ti.Vector.field(RECORD, float, (n, cap))
+        self.n_pair_records = ti.field(ti.i32, n)
+        self.obstacle_record = ti.Vector.field(RECORD, float, (n, held))
+        self.recording = ti.field(ti.i8, ())               # 1: the steps record their contacts
+        self.recorded = ti.field(ti.i8, ())                # 1: the last step (or set_log_state) recorded them
         self.parity = ti.field(ti.i32, ())                 # which obstacle history slot is current
         self.relist_now = ti.field(ti.i32, ())             # RELIST_STALE, RELIST_ALL: lists rebuilt in this step
         self.relist_next = ti.field(ti.i32, ())            # RELIST_STALE: a log moved skin/2 since listed
@@ -507,19 +527,20 @@ class LogSystem:
 
     @ti.func
     def contact_force(self, overlap, spring_s, u, w, arm, u_j, w_j, arm_j, normal):
-        """Eq. 4 for one contact: (force on i as a vector, f_s, tangential spring after the step)."""
+        """Eq. 4 for one contact: (force on i as a vector, (f_n, f_s), tangential spring after the step)."""
         stiffness = ti.Vector([self.params.k_n, self.params.k_s])
         damping = ti.Vector([self.params.eta_n, self.params.eta_s])
         du = pair_relative_velocity(u, w, arm, u_j, w_j, arm_j, normal)
         f, new_spring_s = spring_dashpot(overlap, spring_s, du, stiffness, damping, self.params.mu, self.params.dt,
                                          self.params.no_tension)
-        return contact_force_on_element(f, normal), f[1], new_spring_s
+        return contact_force_on_element(f, normal), f, new_spring_s
 
     @ti.func
-    def contact_forces(self, i, slot, pair_once: ti.template()):
+    def contact_force_sums(self, i, slot, pair_once: ti.template()):
         """Eq. 4 and Eq. 3: sum over element i's contacts (listed neighbours that overlap, in
         ascending order, then obstacles) of the spring-dashpot force and of its torque about i's
-        centre; tangential springs updated in place. Returns (force, torque, largest overlap).
+        centre; tangential springs updated in place, each contact recorded (pair_record,
+        obstacle_record) while the steps record them. Returns (force, torque, largest overlap).
 
         ``pair_once`` (serial loop, half lists): the sums start from what the lower partners
         k < i already put into force[i] and torque[i], and each pair (i, j > i) is evaluated once,
@@ -532,6 +553,8 @@ class LogSystem:
         torque = 0.0
         deepest = 0.0
         touching = 0
+        recorded = 0
+        recording = self.recording[None] != 0
         if ti.static(pair_once):
             total, torque, touching = self.force[i], self.torque[i], self.n_element_contacts[i]
         for s in range(self.n_neighbours[i]):
@@ -545,16 +568,20 @@ class LogSystem:
                     normal = gap / distance
                 overlap = reach - distance
                 arm, arm_j = r - 0.5 * overlap, self.radius[j] - 0.5 * overlap
-                force, f_s, spring_s = self.contact_force(overlap, self.neighbour_spring_s[i, s], u, w, arm,
-                                                          self.velocity[j], self.spin[j], arm_j, normal)
+                force, f, spring_s = self.contact_force(overlap, self.neighbour_spring_s[i, s], u, w, arm,
+                                                        self.velocity[j], self.spin[j], arm_j, normal)
                 self.neighbour_spring_s[i, s] = spring_s
+                if recording and recorded < self.params.contact_capacity:   # beyond: an overflow, counted below
+                    self.pair_partner[i, recorded] = j
+                    self.pair_record[i, recorded] = contact_record(spring_s, overlap, f, normal)
+                    recorded += 1
                 total += force
-                torque -= arm * f_s
+                torque -= arm * f[1]
                 deepest = ti.max(deepest, overlap)
                 touching += 1
                 if ti.static(pair_once):   # the reaction on j (Newton's third law)
                     self.force[j] -= force
-                    self.torque[j] -= arm_j * f_s
+                    self.torque[j] -= arm_j * f[1]
                     self.n_element_contacts[j] += 1
                     self.overlap_peak[j] = ti.max(self.overlap_peak[j], overlap)
             else:
@@ -563,14 +590,17 @@ class LogSystem:
             for s in range(self.n_obstacle_contacts[slot, i]):
                 overlap, normal = self.obstacles.contact(self.obstacle_partner[slot, i, s], x, r)
                 arm = r - 0.5 * overlap
-                force, f_s, spring_s = self.contact_force(overlap, self.obstacle_spring_s[slot, i, s], u, w, arm,
-                                                          ti.Vector([0.0, 0.0]), 0.0, 0.0, normal)
+                force, f, spring_s = self.contact_force(overlap, self.obstacle_spring_s[slot, i, s], u, w, arm,
+                                                        ti.Vector([0.0, 0.0]), 0.0, 0.0, normal)
                 self.obstacle_spring_s[slot, i, s] = spring_s
+                if recording:
+                    self.obstacle_record[i, s] = contact_record(spring_s, overlap, f, normal)
                 total += force
-                torque -= arm * f_s
+                torque -= arm * f[1]
                 deepest = ti.max(deepest, overlap)
             touching += self.n_obstacle_contacts[slot, i]
         self.n_element_contacts[i] = touching - self.n_obstacle_contacts[slot, i]
+        self.n_pair_records[i] = recorded
         # complete: with pair_once the lower partners have counted in, and the higher ones are i's own
         if touching > self.params.contact_capacity:
             ti.atomic_add(self.contact_overflow[None], touching - self.params.contact_capacity)
@@ -641,10 +671,11 @@ class LogSystem:
 
     @ti.func
     def clear_sums(self, i):
-        """Element i's force, torque and contact count set to none."""
+        """Element i's force, torque, contact count and recorded pairs set to none."""
         self.force[i] = ti.Vector([0.0, 0.0])
         self.torque[i] = 0.0
         self.n_element_contacts[i] = 0
+        self.n_pair_records[i] = 0
 
     @ti.func
     def element_force(self, i, old, new, pair_once: ti.template()):
@@ -652,7 +683,7 @@ class LogSystem:
         Eq. 3 torques, its Eq. 1 drag and bed friction."""
         if ti.static(self.obstacles.count > 0):
             self.find_obstacle_contacts(i, old, new)
-        contact, torque, deepest = self.contact_forces(i, new, pair_once)
+        contact, torque, deepest = self.contact_force_sums(i, new, pair_once)
         self.force[i] = contact + self.fluid_and_bed_forces(i, self.velocity[i])
         self.torque[i] = torque
         if deepest > 0.0:
@@ -793,6 +824,7 @@ class LogSystem:
             self.clear_stale()
         self.rigid_correction()
         self.parity[None] = 1 - self.parity[None]
+        self.recorded[None] = self.recording[None]
         self.relist_now[None] = self.relist_next[None]
         self.relist_next[None] = 0
 
@@ -866,6 +898,7 @@ class LogSystem:
                         self.spin[k] = 0.0
                         self.n_neighbours[k] = 0
                         self.n_element_contacts[k] = 0
+                        self.n_pair_records[k] = 0
                         for slot in ti.static(range(HISTORY_SLOTS)):
                             self.n_obstacle_contacts[slot, k] = 0
                     retired += 1
@@ -892,6 +925,7 @@ class LogSystem:
         R = -omega), every log back in play (none retired), and forget the tangential springs (the
         normal ones follow from the overlaps); the next step relists every element."""
         self.relist_now[None] = RELIST_ALL
+        self.recorded[None] = self.recording[None]   # no contacts: nothing to miss
         for l in range(self.n_logs):
             self.retired[l] = ti.i8(0)
             self.centroid[l] = ti.Vector([state[l, 0], state[l, 1]])
@@ -905,6 +939,7 @@ class LogSystem:
             self.element_retired[i] = ti.i8(0)
             self.n_neighbours[i] = 0
             self.n_element_contacts[i] = 0
+            self.n_pair_records[i] = 0
 
     @ti.kernel
     def _read_log_state(self, state: ti.types.ndarray()):
@@ -965,7 +1000,8 @@ class LogSystem:
 
     def state_dict(self) -> dict:
         """The whole DEM state for a checkpoint, bit for bit: log and element state, tangential springs,
-        neighbour lists and their hash (a restored run relists exactly when the saved one would)."""
+        neighbour lists and their hash (a restored run relists exactly when the saved one would), and
+        the last step's contacts."""
         return {"fields": field_arrays(self), "hash": field_arrays(self.hash),
                 "obstacles": field_arrays(self.obstacles), "steps": self.steps}
 
@@ -1032,6 +1068,48 @@ class LogSystem:
         r, v = state["centroid"], state["velocity"]
         orbital = self._log_mass_host * (r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0])
         return float(np.sum(orbital + self._log_inertia_host * state["omega"]))
+
+    def record_contacts(self, on: bool = True) -> None:
+        """Whether the steps from now on record their contacts for :meth:`contact_forces` (off by
+        default: recording costs a few per cent of a step in a jam)."""
+        self.recording[None] = int(on)
+
+    def contact_forces(self) -> dict[str, dict[str, np.ndarray]]:
+        """The contacts of the last step and their Eq. 4 forces, when it recorded them
+        (:meth:`record_contacts`, else RuntimeError; none after :meth:`set_log_state` until the next
+        step): ``"logs"``, every touching pair of elements of two logs once, and
+        ``"obstacles"``, every element-obstacle contact. Each is a table of NumPy columns, one row per
+        contact: ``overlap`` [m], ``normal`` (n, 2) the unit vector from the (first) element towards
+        its partner, ``normal_force`` f_n and ``tangential_force`` f_s [N], ``tangential_spring`` e_s
+        after the step [N], ``force`` (n, 2) the force on the (first) element, -(f_n normal + f_s
+        z x normal) [N] (its partner takes minus it). Which: for ``"logs"``, ``elements`` and ``logs``
+        (n, 2), the lower element first; for ``"obstacles"``, ``element``, ``log``, ``obstacle`` (the
+        id of the contact search), ``kind`` ("left_bank", "right_bank", "circle", "rectangle") and
+        ``index`` within its kind (:meth:`Obstacles.kinds_and_indices`)."""
+        if not self.recorded.to_numpy():
+            raise RuntimeError("LogSystem.contact_forces: the last step did not record its contacts; call "
+                               "record_contacts() before the steps")
+        return {"logs": self._pair_contacts(), "obstacles": self._obstacle_contacts()}
+
+    def _pair_contacts(self) -> dict[str, np.ndarray]:
+        """contact_forces()["logs"]: each pair once, as its lower element recorded it (the half lists of
+        the serial loop hold it there alone, the gathered lists of the parallel loop in both)."""
+        partner = self.pair_partner.to_numpy()
+        recorded = np.arange(partner.shape[1]) < self.n_pair_records.to_numpy()[:, None]
+        i, k = np.nonzero(recorded & (partner > np.arange(self.n_elements)[:, None]))
+        elements = np.stack([i, partner[i, k]], axis=1)
+        return {"elements": elements, "logs": self._log_of_host[elements],
+                **contact_table(self.pair_record.to_numpy()[i, k])}
+
+    def _obstacle_contacts(self) -> dict[str, np.ndarray]:
+        """contact_forces()["obstacles"], by the history slot the last step wrote."""
+        slot = int(self.parity.to_numpy())
+        partner = self.obstacle_partner.to_numpy()[slot]
+        i, k = np.nonzero(np.arange(partner.shape[1]) < self.n_obstacle_contacts.to_numpy()[slot][:, None])
+        obstacle = partner[i, k]
+        kind, index = self.obstacles_spec.kinds_and_indices(obstacle)
+        return {"element": i, "log": self._log_of_host[i], "obstacle": obstacle, "kind": kind, "index": index,
+                **contact_table(self.obstacle_record.to_numpy()[i, k])}
 
     def relist_counts(self) -> dict[str, int]:
         """The serial loop's relists since the system was built: full ones, partial ones and the
