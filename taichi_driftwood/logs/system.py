@@ -1069,9 +1069,20 @@ class LogSystem:
         orbital = self._log_mass_host * (r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0])
         return float(np.sum(orbital + self._log_inertia_host * state["omega"]))
 
+    def spring_energy(self) -> float:
+        """Energy in the springs of the last step's contacts [J]: the normal spring 1/2 k_n overlap^2
+        (Eq. 4, e_n = k_n overlap) and the tangential one 1/2 k_s xi^2 = 1/2 e_s^2 / k_s, summed over
+        the contacts of :meth:`contact_forces` (element pairs and element-obstacle contacts; the
+        steps must record them, :meth:`record_contacts`)."""
+        total = 0.0
+        for table in self.contact_forces().values():
+            total += float(np.sum(0.5 * self.params.k_n * table["overlap"] ** 2
+                                  + 0.5 * table["tangential_spring"] ** 2 / self.params.k_s))
+        return total
+
     def record_contacts(self, on: bool = True) -> None:
-        """Whether the steps from now on record their contacts for :meth:`contact_forces` (off by
-        default: recording costs a few per cent of a step in a jam)."""
+        """Whether the steps from now on record their contacts for :meth:`contact_forces` and
+        :meth:`spring_energy` (off by default: recording costs a few per cent of a step in a jam)."""
         self.recording[None] = int(on)
 
     def contact_forces(self) -> dict[str, dict[str, np.ndarray]]:

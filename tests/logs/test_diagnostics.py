@@ -1,4 +1,4 @@
-"""LogSystem's diagnostics: the contact forces of the last step."""
+"""LogSystem's diagnostics: the contact forces of the last step and the energy in the springs."""
 
 import numpy as np
 import pytest
@@ -28,6 +28,12 @@ def thrown_across_a_channel(params: DemParams) -> LogSystem:
     velocities = np.column_stack([np.full(n, 4.0), rng.uniform(-3.0, 3.0, n)])
     return LogSystem([PAPER_LOG] * n, centroids, rng.uniform(0.0, np.pi, n), velocities, obstacles=obstacles,
                      params=params, features=NO_DRAG, omegas=rng.uniform(-2.0, 2.0, n))
+
+
+def glancing_impact(params: DemParams = DemParams()) -> LogSystem:
+    """Two spinning logs of 2 m meeting at a glancing angle, without drag."""
+    return LogSystem([PAPER_LOG, PAPER_LOG], [[0.0, 0.0], [0.6, 1.2]], [0.3, 1.3], [[1.0, 0.5], [0.0, -1.0]],
+                     params=params, features=NO_DRAG, omegas=[1.5, -2.0])
 
 
 def add_load(force, moment, log, f, point, centroid):
@@ -97,6 +103,7 @@ def test_contact_forces_name_the_obstacle_and_carry_the_drag():
     assert contact["normal_force"][0] == pytest.approx(drag, rel=1e-9)
     assert contact["overlap"][0] == pytest.approx(drag / p.k_n, rel=1e-9)
     np.testing.assert_allclose(contact["force"], [[-drag, 0.0]], rtol=1e-9, atol=ROUND_OFF)
+    assert system.spring_energy() == pytest.approx(0.5 * drag ** 2 / p.k_n, rel=1e-8)
 
 
 def test_contacts_are_recorded_on_demand_and_change_nothing():
@@ -109,6 +116,7 @@ def test_contacts_are_recorded_on_demand_and_change_nothing():
     state = recorded.log_state()
     recorded.set_log_state(state["centroid"], state["angle"], state["velocity"], state["omega"])
     assert all(len(table["overlap"]) == 0 for table in recorded.contact_forces().values())
+    assert recorded.spring_energy() == 0.0
     recorded.advance(1)
     assert len(recorded.contact_forces()["logs"]["overlap"]) == recorded.contact_count() - len(
         recorded.contact_forces()["obstacles"]["obstacle"]) > 10   # placed overlapping
@@ -119,4 +127,28 @@ def test_contacts_are_recorded_on_demand_and_change_nothing():
     recorded.record_contacts(False)
     recorded.advance(1)
     with pytest.raises(RuntimeError, match="record_contacts"):
-        recorded.contact_forces()
+        recorded.spring_energy()
+
+
+def test_spring_energy_completes_the_energy_of_an_undamped_elastic_collision():
+    """Undamped springs that stick (eta_n = eta_s = 0, a Coulomb limit far off): two spinning logs in
+    a glancing collision keep their kinetic plus spring energy while in contact, to the O(omega dt) of
+    the explicit scheme (dt = 5e-5 s), though the springs hold up to 2/3 of it, the tangential one
+    over half."""
+    params = DemParams(dt=5e-5, eta_n=0.0, eta_s=0.0, mu=1e3)
+    system = glancing_impact(params)
+    system.record_contacts()
+    energy = system.kinetic_energy()
+    steps, worst, spring, tangential = 0, 0.0, 0.0, 0.0
+    while steps == 0 or system.contact_count() > 0:
+        system.advance(1)
+        if system.contact_count() > 0:
+            steps += 1
+            stored = system.spring_energy()
+            worst = max(worst, abs(system.kinetic_energy() + stored - energy))
+            spring = max(spring, stored)
+            tangential = max(tangential, np.sum(0.5 * system.contact_forces()["logs"]["tangential_spring"] ** 2
+                                                / params.k_s))
+        assert steps < 2000
+    assert steps > 100 and spring > 0.5 * energy and tangential > 0.4 * energy
+    assert worst < 5e-3 * energy
