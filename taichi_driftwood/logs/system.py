@@ -1062,11 +1062,12 @@ class LogSystem:
         """Total linear momentum of the logs, with added mass [kg m/s]."""
         return np.sum(self._log_mass_host[:, None] * self.log_state()["velocity"], axis=0)
 
-    def angular_momentum(self) -> float:
-        """Total angular momentum about the origin, anticlockwise [kg m2/s]."""
+    def angular_momentum(self, about=(0.0, 0.0)) -> float:
+        """Total angular momentum of the logs about the point ``about`` (x, y) [m], anticlockwise, with
+        added mass [kg m2/s]: the sum of M (r_g - p) x T + I omega (I about the centroid)."""
         state = self.log_state()
-        r, v = state["centroid"], state["velocity"]
-        orbital = self._log_mass_host * (r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0])
+        arm, v = state["centroid"] - np.asarray(about, dtype=float), state["velocity"]
+        orbital = self._log_mass_host * (arm[:, 0] * v[:, 1] - arm[:, 1] * v[:, 0])
         return float(np.sum(orbital + self._log_inertia_host * state["omega"]))
 
     def spring_energy(self) -> float:

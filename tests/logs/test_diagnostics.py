@@ -1,4 +1,5 @@
-"""LogSystem's diagnostics: the contact forces of the last step and the energy in the springs."""
+"""LogSystem's diagnostics: the contact forces of the last step, the energy in the springs, and the
+angular momentum about a point."""
 
 import numpy as np
 import pytest
@@ -152,3 +153,31 @@ def test_spring_energy_completes_the_energy_of_an_undamped_elastic_collision():
         assert steps < 2000
     assert steps > 100 and spring > 0.5 * energy and tangential > 0.4 * energy
     assert worst < 5e-3 * energy
+
+
+def test_angular_momentum_of_a_log_about_a_point():
+    """M (r_g - p) x T + I omega: a log at (2, 5) moving at (3, 0) and spinning at 0.7 rad/s."""
+    ref = reference_log(PAPER_LOG, DemParams())
+    system = LogSystem([PAPER_LOG], [[2.0, 5.0]], [0.3], [[3.0, 0.0]], omegas=[0.7])
+    assert system.angular_momentum(about=(2.0, 3.0)) == pytest.approx(ref.inertia * 0.7 - ref.mass * 6.0, rel=1e-12)
+    assert system.angular_momentum(about=(-4.0, 5.0)) == pytest.approx(ref.inertia * 0.7, rel=1e-12)   # on its path
+    assert system.angular_momentum() == pytest.approx(ref.inertia * 0.7 - ref.mass * 15.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("mu", [0.0, DemParams().mu])   # frictionless, and with the paper's friction
+def test_angular_momentum_about_a_far_point_is_conserved_in_a_free_collision(mu):
+    """Two free logs collide (a glancing, spinning impact): their angular momentum about a point far
+    from both stays to round-off, and it is the one about the origin less p x P."""
+    system = glancing_impact(DemParams(mu=mu))
+    about = np.array([37.0, -12.0])
+    momentum, before = system.momentum(), system.angular_momentum(about=about)
+    touched = 0
+    for _ in range(40):
+        system.advance(25)
+        touched += system.contact_count()
+    assert touched > 0
+    scale = np.linalg.norm(momentum) * np.linalg.norm(about)
+    assert system.angular_momentum(about=about) == pytest.approx(before, abs=ROUND_OFF * scale)
+    assert system.angular_momentum(about=about) == pytest.approx(
+        system.angular_momentum() - float(cross(about, system.momentum())), abs=ROUND_OFF * scale)
+    assert abs(system.log_state()["omega"][0] - 1.5) > 0.1   # the impact did spin the logs
