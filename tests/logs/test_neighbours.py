@@ -137,6 +137,7 @@ def carried_heap(partial_relist_max: float, skin: float | None = None, relist_al
     system.set_log_state(state["centroid"] + [0.0, 4.0], state["angle"], state["velocity"], state["omega"])
     speed = 0.3 + 0.9 * (system.log_of.to_numpy() % 4)
     system.set_flow(np.column_stack([speed, np.zeros_like(speed)]))
+    system.record_contacts()   # retire_a_touching_log reads them
     return system
 
 
@@ -144,7 +145,7 @@ def retire_a_touching_log(system: LogSystem) -> None:
     """Retire the highest log in contact (its pairs sit in its partners' half lists)."""
     log = system.log_of.to_numpy()
     where = ti.field(ti.i32, system.n_elements)
-    where.from_numpy((log == log[system.n_element_contacts.to_numpy() > 0][-1]).astype(np.int32))
+    where.from_numpy((log == system.contact_forces()["logs"]["logs"].max()).astype(np.int32))
     assert system.retire_logs(where, 1) == 1
 
 

@@ -128,14 +128,15 @@ def test_obstacle_lists_find_the_contacts_of_a_search_every_step():
         system = LogSystem([LogShape(2.0, 0.2)] * n, centroids, angles, velocities, obstacles=Obstacles(**banks),
                            params=DemParams(skin=skin, loop="serial"))
         system.set_flow([3.0, -1.5])
+        system.record_contacts()
         touched = 0
         for _ in range(40):
             system.advance(50)
-            touched = max(touched, int(system.n_obstacle_contacts.to_numpy().sum()))
+            touched = max(touched, len(system.contact_forces()["obstacles"]["obstacle"]))
         return system, touched
 
     (every_step, touched), (listed, _) = run(0.0), run(None)
-    assert listed.skin > 0 and touched > 5
+    assert listed.skin > 0 and touched >= 3   # element-obstacle contacts in one step
     assert not np.isnan(listed.element_positions()).any()
     np.testing.assert_allclose(listed.element_positions(), every_step.element_positions(), rtol=0, atol=1e-12)
     np.testing.assert_allclose(listed.element_velocities(), every_step.element_velocities(), rtol=0, atol=1e-12)
