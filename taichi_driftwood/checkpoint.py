@@ -18,7 +18,7 @@ import numpy as np
 
 from . import __version__
 
-CHECKPOINT_VERSION = 3  # 2: LogSystem.alone added; 3: LogSystem.relist_tally added (CHANGELOG.md)
+CHECKPOINT_VERSION = 5  # the layout of LogSystem's state changed at 2, 3, 4 and 5 (CHANGELOG.md)
 LIST_MARK = "python_list"   # attribute of a dataset that was a list
 
 
