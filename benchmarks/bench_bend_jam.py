@@ -6,8 +6,8 @@
 ``--save`` runs the scene to ``--until`` seconds and keeps the logs' state (centroid, angle,
 velocity, omega) and the flow at every element. ``--load`` rebuilds the scene, puts the logs and
 the flow back, and times ``--steps`` DEM steps (one coupled step's worth) ``--repeats`` times,
-each from the same saved state (springs unloaded at the start: the same work in every repeat and
-in every version of the code that can read the file). Medians; ``--profile`` adds the stages of
+each from the same saved state (the normal forces follow from the overlaps, the tangential springs
+start unloaded: the same work in every repeat and in every version of the code that can read the file). Medians; ``--profile`` adds the stages of
 a step (bench_dem.profile) on the state reached.
 """
 
