@@ -11,7 +11,7 @@ import dataclasses
 import numpy as np
 
 from ..config import SceneError
-from ..grid import cell_of_point, channel_crossing, distance_to_polyline
+from ..grid import channel_crossing, distance_to_polyline
 from ..kinds import SIDES
 from ..logs.params import DemParams
 from ..logs.timestep import STACK_CONTACTS, stable_dt
@@ -86,7 +86,7 @@ def _placed_piers(scene, grid) -> tuple:
             raise SceneError(f"{at}.s", pier.s, f"beyond the outlet; allowed 0 <= s <= {grid.length:.6g} m")
         placed_pier = place_pier(grid, pier)
         x, y = placed_pier.centre
-        if cell_of_point(grid, x, y) is None:
+        if placed_pier.cell is None:
             raise SceneError(f"{at}.x", [round(x, 3), round(y, 3)], "the pier's centre (x, y) lies outside the channel")
         clearance = min(distance_to_polyline(p, x, y) for p in banks + sections)
         if clearance < pier.half_extent:

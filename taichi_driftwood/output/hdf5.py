@@ -108,8 +108,7 @@ class HDF5Result:
         if resume:
             self._reopen(scene)
             return
-        check_writable(self.path, overwrite)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        check_writable(self.path, overwrite)  # makes the folder
         grid = site.grid
         self.file = h5py.File(self.path, "w")
         f = self.file

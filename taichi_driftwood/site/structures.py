@@ -18,6 +18,7 @@ class PlacedPier:
     config: PierConfig
     centre: np.ndarray  # (2,) [m]
     heading: float | None  # a rectangle's long side from +x [rad]; None for a circle
+    cell: tuple[int, int] | None  # the cell (i, j) that holds the centre; None outside the grid
 
     @property
     def half_extent(self) -> float:
@@ -48,7 +49,9 @@ def pier_heading(grid: Grid, pier: PierConfig) -> float:
 
 
 def place_pier(grid: Grid, pier: PierConfig) -> PlacedPier:
-    return PlacedPier(pier, pier_centre(grid, pier), None if pier.shape == "circle" else pier_heading(grid, pier))
+    centre = pier_centre(grid, pier)
+    return PlacedPier(pier, centre, None if pier.shape == "circle" else pier_heading(grid, pier),
+                      cell_of_point(grid, *centre))
 
 
 def tree_positions(grid: Grid, patch: ForestConfig) -> np.ndarray:
@@ -69,7 +72,7 @@ def pier_width_cell(grid: Grid, piers: tuple[PlacedPier, ...]) -> np.ndarray:
     in the cell that holds its centre; a rectangle's D is its width across the local channel direction."""
     width = np.zeros(grid.shape)
     for pier in piers:
-        i, j = cell_of_point(grid, *pier.centre)
+        i, j = pier.cell
         width[i, j] += pier.config.frontal_width()  # flow taken along the channel: angle_deg is relative to it
     return width
 

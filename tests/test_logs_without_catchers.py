@@ -7,44 +7,23 @@ import numpy as np
 from taichi_driftwood.build import add_output, build_simulation
 from taichi_driftwood.config import Scene
 
-SCENE = """
-[scene]
-name = "plain_channel"
-[grid]
-kind = "straight"
-length = 120.0
-width = 20.0
-ds = 4.0
-nj = 6
-[bed]
-slope = 0.01
-[boundary.xi_min]
-kind = "inflow_discharge"
-discharge = 40.0
-[boundary.xi_max]
-kind = "normal_depth"
-[initial]
-kind = "uniform"
-[logs]
-count = 6
-lengths = [4.0, 6.0]
-[logs.release]
-s_start = 20.0
-s_end = 32.0
-eta_from = 0.3
-eta_to = 0.7
-start = 1.0
-[run]
-duration = 8.0
-[output]
-snapshot_interval = 2.0
+from test_checkpoint import SCENE as RIVER
+
+PIER = """[[pier]]
+shape = "circle"
+s = 40.0
+eta = 0.5
+diameter = 1.0
 """
+# the checkpoint tests' river without its pier, run for 8 s
+SCENE = RIVER.replace(PIER, "").replace('name = "restart_river"', 'name = "plain_channel"') \
+    .replace("duration = 14.0", "duration = 8.0")
 
 
 def test_logs_in_a_channel_without_piers_or_forest_drift_and_are_written(tmp_path):
     from taichi_driftwood.config.scene import tomllib
     scene = Scene.from_dict(tomllib.loads(SCENE), source_text=SCENE)
-    assert not scene.pier and not scene.forest
+    assert not scene.pier and not scene.forest and scene.run.duration == 8.0
     sim = build_simulation(scene)
     result = add_output(sim, tmp_path)
     sim.run(until=scene.run.duration)
