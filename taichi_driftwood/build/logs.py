@@ -14,7 +14,7 @@ import numpy as np
 
 from ..analysis import AccumulationTracker, Catcher
 from ..coupling import FlowLogCoupler
-from ..logs import DemFeatures, LogSystem, Obstacles
+from ..logs import LogSystem, Obstacles
 from ..site import Site
 from .params import dem_params, log_shapes, max_substeps
 
@@ -55,9 +55,7 @@ def catchers(site: Site) -> list[Catcher]:
 def build_logs(scene, site: Site, flow):
     """(LogSystem, FlowLogCoupler, AccumulationTracker) for a scene with [logs]."""
     pose = site.release
-    features = DemFeatures(drag=True, grounding=True, log_contacts=True)
-    logs = LogSystem(log_shapes(scene), pose.centroid, pose.angle, obstacles=obstacles(site), params=dem_params(scene),
-                     features=features)
+    logs = LogSystem(log_shapes(scene), pose.centroid, pose.angle, obstacles=obstacles(site), params=dem_params(scene))
     coupling = FlowLogCoupler(site.grid, flow, logs, max_substeps=max_substeps(scene), start_time=scene.logs.release.start)
     tracker = AccumulationTracker(catchers(site), logs.n_logs)
     return logs, coupling, tracker

@@ -24,7 +24,7 @@ class FlowParams:
     rho: float = 1000.0  # water density [kg/m3]
     kappa: float = 0.41  # von Karman constant of the eddy viscosity
     dt_max: float = 10.0  # [s] stable_dt() when no wave moves at all (dry or still water, no inflow)
-    max_halvings: int = 0  # step(dt) above courant_limit: retry in 2, 4, ... 2^max_halvings steps (0: raise)
+    max_halvings: int = 4  # step(dt) above courant_limit: retry in 2, 4, ... 2^max_halvings steps (0: raise)
 
     def __post_init__(self):
         object.__setattr__(self, "order", _coerce(Order, self.order, "order"))

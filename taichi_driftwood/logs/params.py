@@ -83,5 +83,5 @@ class DemFeatures:
     Obstacle kinds are compiled in from the obstacles themselves."""
 
     drag: bool = True           # Eq. 1, from the per-element flow velocity
-    grounding: bool = False     # bed friction where the depth is below the draft (docs/logs.md)
+    grounding: bool = True      # bed friction where the depth is below the draft (docs/logs.md)
     log_contacts: bool = True   # element-element contacts between different logs (Eq. 4)

@@ -63,7 +63,7 @@ def test_eddy_viscosity_diffuses_a_shear_layer_and_conserves_momentum():
 
 def test_stable_dt_hits_the_courant_number_and_step_refuses_more():
     grid = straight(10.0, 1.0, 20, 2)
-    solver = FlowSolver(grid, 0.0, 0.03, FlowParams(order=1, courant=0.4, courant_limit=0.9))
+    solver = FlowSolver(grid, 0.0, 0.03, FlowParams(order=1, courant=0.4, courant_limit=0.9, max_halvings=0))
     solver.set_state(np.ones(grid.shape), np.full(grid.shape, 1.0), np.zeros(grid.shape))
     dt = solver.stable_dt()
     solver.step(dt)
