@@ -18,7 +18,7 @@ import numpy as np
 
 from . import __version__
 
-CHECKPOINT_VERSION = 5  # the layout of LogSystem's state changed at 2, 3, 4 and 5 (CHANGELOG.md)
+CHECKPOINT_VERSION = 6  # the layout changed at 2, 3, 4, 5 (the logs) and 6 (one clock) (CHANGELOG.md)
 LIST_MARK = "python_list"   # attribute of a dataset that was a list
 
 

@@ -8,8 +8,9 @@ clear message (quantity, cell, time) and whatever the writers wrote before stays
 
 Nothing prints inside a step: the progress bar is a callback, run between steps and throttled.
 
-Stepping protocol: ``flow`` has ``stable_dt()`` and ``step(dt)``. When logs are coupled, ``coupling``
-provides ``stable_dt()`` (optional) and ``step(dt)``, which advances the flow and the logs together.
+The model (:class:`~taichi_driftwood.coupling.CoupledModel`: the flow, and the logs through their
+coupler) has ``time``, ``land(time)``, ``stable_dt()``, ``step(dt)`` and its state; its time is the
+one clock: ``sim.clock.time`` reads it.
 
 Checkpoints: :meth:`Simulation.state_dict` gathers the state of the clock, of every schedule and of
 every model and callback that has one (``state_dict``/``load_state_dict``, as in PyTorch);
@@ -27,6 +28,7 @@ import time as wallclock
 from dataclasses import dataclass, field
 from typing import Callable, Protocol
 
+from .coupling.model import CoupledModel
 from .flow.solver import CourantError
 from .guards import FlowGuard, SimulationAborted
 from .logs.system import CapacityError
@@ -112,11 +114,16 @@ class IterationInterval:
 
 # ---- the simulation -------------------------------------------------------------------------------
 
-@dataclass
 class Clock:
-    time: float = 0.0  # simulated time [s]
-    iteration: int = 0
-    last_dt: float = 0.0  # [s]
+    """The run's clock: the model's time (the one clock), the steps taken and the last step."""
+
+    def __init__(self, model, iteration: int = 0, last_dt: float = 0.0):
+        self.model, self.iteration, self.last_dt = model, iteration, last_dt   # last_dt [s]
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]: the model's."""
+        return self.model.time
 
 
 @dataclass
@@ -142,26 +149,40 @@ class Callback:
 
 
 class Simulation:
-    """Steps ``flow`` (and ``logs`` through ``coupling``) and calls callbacks, then output writers,
-    after every step whose schedule actuates (and once at the start of a run).
+    """Steps ``model`` (a CoupledModel: the flow, and the logs through their coupler) and calls
+    callbacks, then output writers, after every step whose schedule actuates (and once at the start
+    of a run). ``sim.flow``, ``sim.logs`` and ``sim.coupling`` are the model's parts.
 
     ``callbacks`` and ``output_writers`` are ordered dicts of :class:`Callback`; the NaN/negative-depth
     guard is installed as ``callbacks["guard"]`` (remove it to run unguarded).
     """
 
-    def __init__(self, flow, logs=None, coupling=None, *, name: str = "simulation", scene=None, site=None,
+    def __init__(self, model: CoupledModel, *, name: str = "simulation", scene=None, site=None,
                  dt_max: float = math.inf, guard_interval: int = 1):
-        self.flow, self.logs, self.coupling = flow, logs, coupling
+        self.model = model
         self.name, self.scene, self.site = name, scene, site
         self.dt_max = dt_max
-        self.clock = Clock(time=float(getattr(flow, "time", 0.0)))
+        self.clock = Clock(model)
         self.stop_time: float | None = None
-        self.callbacks: dict[str, Callback] = {"guard": Callback(FlowGuard(flow), IterationInterval(guard_interval))}
+        self.callbacks: dict[str, Callback] = {"guard": Callback(FlowGuard(model.flow),
+                                                                 IterationInterval(guard_interval))}
         self.output_writers: dict[str, Callback] = {}
         self.wall_time = 0.0  # [s] spent in run()
         self.finished = False  # the last run() reached its stop time (no guard, no Ctrl-C stopped it)
         self._interrupted = False
         self.recovered_steps = 0  # steps the flow had to split to keep the Courant number below its limit
+
+    @property
+    def flow(self):
+        return self.model.flow
+
+    @property
+    def logs(self):
+        return self.model.logs
+
+    @property
+    def coupling(self):
+        return self.model.coupler
 
     def add_callback(self, name: str, func, schedule: Schedule) -> None:
         self.callbacks[name] = Callback(func, schedule)
@@ -171,8 +192,7 @@ class Simulation:
 
     # ---- stepping -----------------------------------------------------------------------------------
     def stable_dt(self) -> float:
-        source = self.coupling if self.coupling is not None and hasattr(self.coupling, "stable_dt") else self.flow
-        return min(float(source.stable_dt()), self.dt_max)
+        return min(self.model.stable_dt(), self.dt_max)
 
     def _next_stop(self) -> float:
         times = [self.stop_time] + [c.schedule.next_time(self) for c in self._all()]
@@ -196,18 +216,20 @@ class Simulation:
             dt = remaining
         elif remaining < 2.0 * dt:  # two equal steps rather than a full one and a sliver
             dt = 0.5 * remaining
+        start = self.clock.time
         try:
-            (self.coupling if self.coupling is not None else self.flow).step(dt)
+            self.model.step(dt)
         except (CourantError, FloatingPointError, CapacityError) as err:
             raise SimulationAborted(f"t = {self.clock.time:.6g} s, iteration {self.clock.iteration}: {err}") from None
-        split = getattr(self.flow, "split_last", 1)
+        if landing:
+            self.model.land(target)
+        split = self.model.split_last
         if split > 1:
             self.recovered_steps += 1
             log.warning("t = %.6g s, iteration %d: the Courant number exceeded the limit within the step of %.3g s; "
-                        "the flow redid it in %d steps (recovered)", self.clock.time, self.clock.iteration, dt, split)
+                        "the flow redid it in %d steps (recovered)", start, self.clock.iteration, dt, split)
         self.clock.iteration += 1
         self.clock.last_dt = dt
-        self.clock.time = target if landing else self.clock.time + dt
 
     def run(self, duration: float | None = None, *, until: float | None = None) -> None:
         """Run for ``duration`` seconds of simulated time, or until the clock reads ``until``."""
@@ -252,15 +274,12 @@ class Simulation:
 
     # ---- checkpoint state ---------------------------------------------------------------------------
     def state_dict(self) -> dict:
-        """Everything that evolves: clock, schedules and callbacks, and each model's state."""
-        state = {"clock": {"time": self.clock.time, "iteration": self.clock.iteration, "last_dt": self.clock.last_dt},
-                 "callbacks": {k: c.state_dict() for k, c in self.callbacks.items()},
-                 "output_writers": {k: c.state_dict() for k, c in self.output_writers.items()}}
-        for name in ("flow", "logs", "coupling"):
-            model = getattr(self, name)
-            if model is not None:
-                state[name] = model.state_dict()
-        return state
+        """Everything that evolves: the steps taken, schedules and callbacks, and the model's state
+        (which holds the time)."""
+        return {"clock": {"iteration": self.clock.iteration, "last_dt": self.clock.last_dt},
+                "callbacks": {k: c.state_dict() for k, c in self.callbacks.items()},
+                "output_writers": {k: c.state_dict() for k, c in self.output_writers.items()},
+                "model": self.model.state_dict()}
 
     def load_state_dict(self, state: dict) -> None:
         """Restore :meth:`state_dict` into a simulation built from the same scene, with the same
@@ -274,14 +293,9 @@ class Simulation:
                     raise ValueError(f"checkpoint: the simulation has no {group[:-1].replace('_', ' ')} {name!r} "
                                      f"(it has {sorted(mine)})")
                 mine[name].load_state_dict(saved)
-        for name in ("flow", "logs", "coupling"):
-            model = getattr(self, name)
-            if (model is None) != (name not in state):
-                raise ValueError(f"checkpoint: {name} {'missing' if model is not None else 'not in this simulation'}")
-            if model is not None:
-                model.load_state_dict(state[name])
+        self.model.load_state_dict(state["model"])
         clock = state["clock"]
-        self.clock = Clock(time=float(clock["time"]), iteration=int(clock["iteration"]), last_dt=float(clock["last_dt"]))
+        self.clock = Clock(self.model, iteration=int(clock["iteration"]), last_dt=float(clock["last_dt"]))
 
     def _all(self) -> list[Callback]:
         """Callbacks, then writers; writers marked ``runs_last`` (the checkpoint) after all others."""

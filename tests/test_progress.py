@@ -16,13 +16,14 @@ HMS = r"\d+:\d\d:\d\d"
 def run_progress(console, start: float, stop: float, steps: int = 50, iteration: int = 0) -> list[str]:
     """Drive a ProgressBar through a run of ``steps`` equal steps from ``start`` to ``stop``; the lines
     it wrote (a live display's redraws each become a line)."""
-    sim = SimpleNamespace(name="bend", stop_time=stop, clock=Clock(time=start, iteration=iteration))
+    model = SimpleNamespace(time=start)
+    sim = SimpleNamespace(name="bend", stop_time=stop, clock=Clock(model, iteration=iteration))
     bar = ProgressBar(refresh=0.0, description="bend (with logs)", console=console)
     bar.initialize(sim)
     bar(sim)
     for k in range(1, steps + 1):
         time.sleep(0.01)  # wall time passes: rich estimates the ETA from it
-        sim.clock.time = start + (stop - start) * k / steps
+        model.time = start + (stop - start) * k / steps
         sim.clock.iteration += 10_000
         sim.clock.last_dt = 4.7e-4
         bar(sim)

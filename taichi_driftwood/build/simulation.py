@@ -16,6 +16,7 @@ from ..guards import LogGuard
 from ..analysis.monitor import LogMonitor
 from ..checkpoint import Checkpointer, checkpoint_path
 from ..config import Scene
+from ..coupling import CoupledModel
 from ..flow import FlowSolver
 from ..output.hdf5 import HDF5Result, result_path
 from ..output.logs_hdf5 import LogWriter
@@ -49,7 +50,7 @@ def build_simulation(scene: Scene, *, site: Site | None = None, with_logs: bool 
     logs = coupling = tracker = None
     if with_logs and scene.has_logs:
         logs, coupling, tracker = build_logs(scene, site, flow)
-    sim = Simulation(flow, logs=logs, coupling=coupling, name=scene.name, scene=scene, site=site)
+    sim = Simulation(CoupledModel(flow, logs, coupling), name=scene.name, scene=scene, site=site)
     sim.accumulation = tracker
     if logs is not None:
         lengths = [scene.logs.length_of(k) for k in range(logs.n_logs)]

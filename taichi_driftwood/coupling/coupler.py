@@ -37,7 +37,7 @@ class FlowLogCoupler:
         self.max_substeps = max_substeps
         self.dt_dem = logs.params.dt
         self.start_time = start_time  # the logs enter the water (the flow runs alone before) [s]
-        self.dem_time = start_time  # the logs' own clock: DEM steps taken x dt_dem after the release [s]
+        self.dem_steps = 0  # DEM steps taken since the release: they end at start_time + dem_steps dt_dem
         self.area_cell = ti.field(float, shape=grid.shape)  # [m2]
         self.locator = ElementLocator(grid, logs.n_elements)  # allocated in the same SNode tree
         self.area_cell.from_numpy(runtime.real_array(grid.area_cell))
@@ -60,32 +60,32 @@ class FlowLogCoupler:
 
     def step(self, dt: float) -> None:
         """Advance flow and logs together by dt [s]. The DEM takes the whole number of substeps that
-        keeps its clock within dt_dem / 2 of the flow's; the water is handed exactly the momentum the
-        logs took during them."""
+        keeps the end of its steps within dt_dem / 2 of the flow's time; the water is handed exactly
+        the momentum the logs took during them."""
         if not self.released:
             self.flow.step(dt)
             return
-        n_sub = max(1, int(round((self.flow.time + dt - self.dem_time) / self.dt_dem)))
+        dem_time = self.start_time + self.dem_steps * self.dt_dem
+        n_sub = max(1, int(round((self.flow.time + dt - dem_time) / self.dt_dem)))
         self.sample_flow_at_elements()
         self.logs.reset_drag_impulse()
         self.logs.advance(n_sub)
         self.hand_reaction_to_flow(dt)
         self.flow.step(dt)
-        self.dem_time += n_sub * self.dt_dem
+        self.dem_steps += n_sub
         self.substeps_last = n_sub
 
     def state_dict(self) -> dict:
         """The coupling's own state for a checkpoint (the flow and the logs save theirs)."""
-        return {"fields": field_arrays(self), "locator": field_arrays(self.locator), "dem_time": self.dem_time,
+        return {"fields": field_arrays(self), "locator": field_arrays(self.locator), "dem_steps": self.dem_steps,
                 "substeps_last": self.substeps_last, "lost_elements": self.lost_elements,
                 "past_end_elements": self.past_end_elements}
 
     def load_state_dict(self, state: dict) -> None:
         load_field_arrays(self, state["fields"], "coupling")
         load_field_arrays(self.locator, state["locator"], "coupling.locator")
-        self.dem_time = float(state["dem_time"])
-        self.substeps_last, self.lost_elements, self.past_end_elements = (
-            int(state[k]) for k in ("substeps_last", "lost_elements", "past_end_elements"))
+        self.dem_steps, self.substeps_last, self.lost_elements, self.past_end_elements = (
+            int(state[k]) for k in ("dem_steps", "substeps_last", "lost_elements", "past_end_elements"))
 
     # ---------------------------------------------------------------- flow -> logs
     def sample_flow_at_elements(self) -> None:

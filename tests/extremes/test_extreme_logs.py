@@ -21,7 +21,7 @@ from taichi_driftwood.build.logs import obstacles
 from taichi_driftwood.build.params import dem_params
 from taichi_driftwood.config import Scene
 from taichi_driftwood.config.presets import PAPER_CONTACTS, stiffer_contacts
-from taichi_driftwood.coupling import FlowLogCoupler
+from taichi_driftwood.coupling import CoupledModel, FlowLogCoupler
 from taichi_driftwood.logs import DemFeatures, DemParams, LogShape, LogSystem, Obstacles, reference_log
 from taichi_driftwood.logs.timestep import stable_dt
 from taichi_driftwood.logs.shapes import A2, A3
@@ -91,7 +91,7 @@ def _direct_logs(scene, shapes, centroids, angles):
     logs = LogSystem(shapes, np.asarray(centroids, float), np.asarray(angles, float),
                      obstacles=obstacles(site), params=dem_params(scene),
                      features=DemFeatures(drag=True, grounding=True, log_contacts=True))
-    return Simulation(flow, logs=logs, coupling=FlowLogCoupler(site.grid, flow, logs))
+    return Simulation(CoupledModel(flow, logs, FlowLogCoupler(site.grid, flow, logs)))
 
 
 DENSITIES = (300.0, 1200.0)  # [kg/m3]: log 0 and log 1, 5 m apart across the channel

@@ -4,6 +4,7 @@ import math
 
 import pytest
 
+from taichi_driftwood.coupling import CoupledModel
 from taichi_driftwood.simulation import IterationInterval, Simulation, TimeInterval
 
 
@@ -23,7 +24,7 @@ class SteadyFlow:
 
 
 def unguarded(flow):
-    sim = Simulation(flow)
+    sim = Simulation(CoupledModel(flow))
     sim.callbacks.pop("guard")
     return sim
 
