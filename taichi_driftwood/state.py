@@ -2,8 +2,10 @@
 
 Every model object (flow solver, log system, coupler) keeps its state in Taichi fields, as attributes
 of its own or of the helper objects it owns (the neighbour hash, the element locator). A checkpoint
-takes all of them, constants included, so a restored run cannot differ from the saved one by a
-constant rebuilt differently; fields are a few MB even for the paper's scene.
+takes every field but the constants a class names in ``CONSTANT_FIELDS`` (bed, roughness, grid
+metrics, element shapes and masses, obstacles): those are rebuilt from the scene, which the
+checkpoint stores and a restart must match, by the same deterministic build, so a restored run
+continues bit for bit (tests/test_checkpoint.py).
 """
 
 import numpy as np
@@ -28,16 +30,20 @@ def _copy_prefix(field: ti.template(), out: ti.types.ndarray(), n: ti.i32, seria
         out[i] = field[i]
 
 
+def _state_fields(obj) -> dict[str, Field]:
+    """The Taichi fields held directly by ``obj`` that are not among its class's ``CONSTANT_FIELDS``."""
+    constants = getattr(type(obj), "CONSTANT_FIELDS", ())
+    return {name: value for name, value in vars(obj).items() if isinstance(value, Field) and name not in constants}
+
+
 def field_arrays(obj) -> dict[str, np.ndarray]:
-    """{attribute name: array} of every Taichi field held directly by ``obj``."""
-    return {name: value.to_numpy() for name, value in vars(obj).items() if isinstance(value, Field)}
+    """{attribute name: array} of every state field of ``obj`` (its fields less its constants)."""
+    return {name: value.to_numpy() for name, value in _state_fields(obj).items()}
 
 
 def load_field_arrays(obj, arrays: dict[str, np.ndarray], what: str) -> None:
-    """Fill the fields of ``obj`` from :func:`field_arrays`; refuses a field missing or of another shape."""
-    for name, value in vars(obj).items():
-        if not isinstance(value, Field):
-            continue
+    """Fill the state fields of ``obj`` from :func:`field_arrays`; refuses a field missing or of another shape."""
+    for name, value in _state_fields(obj).items():
         if name not in arrays:
             raise ValueError(f"checkpoint: {what}.{name} is missing (the checkpoint was written by another scene "
                              f"or package version)")

@@ -20,7 +20,6 @@ result is also reproducible bit for bit.
 import numpy as np
 import taichi as ti
 
-from .. import runtime
 from ..state import field_arrays, load_field_arrays
 from .locate import BEYOND_END, ElementLocator
 
@@ -38,9 +37,7 @@ class FlowLogCoupler:
         self.dt_dem = logs.params.dt
         self.start_time = start_time  # the logs enter the water (the flow runs alone before) [s]
         self.dem_steps = 0  # DEM steps taken since the release: they end at start_time + dem_steps dt_dem
-        self.area_cell = ti.field(float, shape=grid.shape)  # [m2]
-        self.locator = ElementLocator(grid, logs.n_elements)  # allocated in the same SNode tree
-        self.area_cell.from_numpy(runtime.real_array(grid.area_cell))
+        self.locator = ElementLocator(grid, logs.n_elements)
         self.locator.seed(logs.element_positions())
         self.substeps_last = 0
         self.lost_elements = 0  # beyond a bank at the last sampling (0 unless a log escaped the channel)
@@ -129,11 +126,11 @@ class FlowLogCoupler:
             impulse = self.logs.drag_impulse[e]  # [N s] given by the water to element e
             for k in ti.static(range(4)):
                 i, j = self.locator.stencil_cell(e, k)
-                log_force[i, j] -= self.locator.weight[e][k] * impulse / (dt * self.area_cell[i, j])
+                log_force[i, j] -= self.locator.weight[e][k] * impulse / (dt * self.flow.area_cell[i, j])
 
     # ---------------------------------------------------------------- diagnostics
     def momentum_exchange(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """(momentum the logs gained, momentum the water lost) in the last step [N s]: equal."""
         gained = self.logs.drag_impulse.to_numpy()[: self.logs.n_elements].sum(axis=0)
-        lost = -(self.flow.log_force.to_numpy() * self.area_cell.to_numpy()[..., None]).sum(axis=(0, 1)) * dt
+        lost = -(self.flow.log_force.to_numpy() * self.flow.grid.area_cell[..., None]).sum(axis=(0, 1)) * dt
         return gained, lost

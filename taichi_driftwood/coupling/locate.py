@@ -40,6 +40,8 @@ def edge_length(ax, ay, bx, by):
 class ElementLocator:
     """Cell and interpolation weights of each element; node coordinates live in Taichi fields."""
 
+    CONSTANT_FIELDS = ("x_node", "y_node")   # the grid's: a checkpoint leaves them out (state.field_arrays)
+
     def __init__(self, grid: Grid, n_elements: int):
         self.ni, self.nj = grid.ni, grid.nj
         # every field is allocated before the first is filled: one SNode tree for all of them

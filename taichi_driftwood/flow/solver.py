@@ -78,6 +78,10 @@ class FlowSolver:
     (or on NaN), restores the state of the start of the step and raises :class:`CourantError`.
     """
 
+    # the model's fields, set once from the grid, bed and scene: a checkpoint leaves them out (state.field_arrays)
+    CONSTANT_FIELDS = ("z_bed", "manning", "area_cell", "metric_cell", "length_xiface", "normal_xiface",
+                       "length_etaface", "normal_etaface", "pier_width_cell", "tree_density_cell", "side_constant")
+
     def __init__(self, grid: Grid, z_bed, manning, params: FlowParams | None = None,
                  boundaries: dict[str, BoundarySpec] | None = None, drag: FlowDrag | None = None):
         self.grid = grid

@@ -82,14 +82,12 @@ class LogReadout:
     def state_dict(self) -> dict:
         """The whole DEM state for a checkpoint, bit for bit: log and element state, tangential springs,
         neighbour lists and their hash (a restored run relists exactly when the saved one would), and
-        the last step's contacts."""
-        return {"fields": field_arrays(self), "hash": field_arrays(self.hash),
-                "obstacles": field_arrays(self.obstacles), "steps": self.steps}
+        the last step's contacts; not the constants (shapes, masses, obstacles), rebuilt from the scene."""
+        return {"fields": field_arrays(self), "hash": field_arrays(self.hash), "steps": self.steps}
 
     def load_state_dict(self, state: dict) -> None:
         load_field_arrays(self, state["fields"], "logs")
         load_field_arrays(self.hash, state["hash"], "logs.hash")
-        load_field_arrays(self.obstacles, state["obstacles"], "logs.obstacles")
         self.steps = int(state["steps"])
 
     def set_log_state(self, centroid, angle, velocity, omega):

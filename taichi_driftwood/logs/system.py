@@ -74,6 +74,10 @@ class LogSystem(VerletLists, ElementForces, RigidMotion, LogReadout):
     ``omegas[l]`` (rad/s, anticlockwise, default 0).
     """
 
+    # set once from the shapes; a checkpoint leaves them out (state.field_arrays)
+    CONSTANT_FIELDS = ("first", "count", "log_mass", "log_inertia", "radius", "offset", "log_of", "volume",
+                       "density", "draft", "afloat_wet_fraction")
+
     def __init__(self, shapes: list[LogShape], centroids, angles, velocities=None,
                  obstacles: Obstacles | None = None, params: DemParams = DemParams(),
                  features: DemFeatures = DemFeatures(), omegas=None):
