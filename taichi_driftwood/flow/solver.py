@@ -181,19 +181,13 @@ class FlowSolver:
         self.max_courant = 0.0
 
     def get_state(self) -> dict:
-        """Copy of the state as numpy arrays: h, u, v, z_s, hu, hv (ni, nj); time; ledger (for restore)."""
+        """The flow as numpy arrays, to read: h, u, v, z_s, hu, hv (ni, nj) and time (a checkpoint
+        takes :meth:`state_dict`)."""
         h, hu, hv = self.h.to_numpy(), self.hu.to_numpy(), self.hv.to_numpy()
         wet = h > self.params.h_dry
         safe = np.where(wet, h, 1.0)
         return {"h": h, "u": np.where(wet, hu / safe, 0.0), "v": np.where(wet, hv / safe, 0.0),
-                "z_s": self.z_bed.to_numpy() + h, "hu": hu, "hv": hv, "time": self.time,
-                "ledger": self.ledger.as_dict()}
-
-    def restore(self, state: dict) -> None:
-        """Restore exactly a state from :meth:`get_state` (checkpoint): conserved variables, time, ledger."""
-        self.set_conserved(state["h"], state["hu"], state["hv"], state["time"])
-        if "ledger" in state:
-            self.ledger = VolumeLedger.from_dict(state["ledger"])
+                "z_s": self.z_bed.to_numpy() + h, "hu": hu, "hv": hv, "time": self.time}
 
     def state_dict(self) -> dict:
         """The whole solver state for a checkpoint: every field (bit for bit), the clock and the ledger."""

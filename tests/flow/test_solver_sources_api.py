@@ -105,7 +105,7 @@ def test_a_step_above_the_courant_limit_is_redone_in_halves():
     after = short.get_state()
     for key in ("h", "hu", "hv"):
         np.testing.assert_array_equal(after[key], before[key])
-    assert after["time"] == before["time"] and after["ledger"]["total_flux"].tolist() == [0.0] * 4
+    assert after["time"] == before["time"] and list(short.boundary_volume_total().values()) == [0.0] * 4
 
     # a NaN cell fails the CFL test instead of being dropped by the max: nothing steps, nothing spreads
     h_nan = short.h.to_numpy()
@@ -125,18 +125,18 @@ def test_checkpoint_restores_exactly():
     solver.set_state(*initial.still_water(grid, z, 0.3))
     for _ in range(5):
         solver.step(solver.stable_dt())
-    checkpoint = solver.get_state()
+    checkpoint = solver.state_dict()
     for _ in range(5):
         solver.step(0.01)
-    first = solver.get_state()
-    solver.restore(checkpoint)
+    first, first_total = solver.get_state(), solver.boundary_volume_total()
+    solver.load_state_dict(checkpoint)
     for _ in range(5):
         solver.step(0.01)
     again = solver.get_state()
     for key in ("h", "hu", "hv"):
         np.testing.assert_array_equal(again[key], first[key])
     assert again["time"] == first["time"]
-    assert solver.boundary_volume_total() == pytest.approx(dict(zip(solver.boundary_volume_total(), first["ledger"]["total_flux"])))
+    assert solver.boundary_volume_total() == first_total
 
 
 def test_uniform_flow_stays_at_normal_depth():
