@@ -76,8 +76,9 @@ class _KeepCheckpoint:
             self.kept_time = written
 
 
-def test_restart_from_a_checkpoint_is_bitwise_the_uninterrupted_run(tmp_path):
-    scene = Scene.from_text(SCENE)
+@pytest.mark.parametrize("interval", [0.0, 1.5])   # 1.5 s: logs still held out at the checkpoint
+def test_restart_from_a_checkpoint_is_bitwise_the_uninterrupted_run(tmp_path, interval):
+    scene = Scene.from_text(SCENE.replace("start = 1.0", f"start = 1.0\ninterval = {interval}"))
     whole, resumed = tmp_path / "whole", tmp_path / "resumed"
 
     sim = build_simulation(scene)

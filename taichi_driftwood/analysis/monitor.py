@@ -49,8 +49,8 @@ class LogMonitor:
         self.tracker.load_state_dict(state["tracker"])
 
     def __call__(self, sim) -> None:
-        released = np.full(self.logs.n_logs, self.coupling.released)
-        retired = self.logs.retired_logs()   # left the reach: frozen where they left, out of the model
+        released = self.coupling.released_logs()
+        retired = self.logs.retired_logs() & released   # left the reach: frozen where they left, out of the model
         state = self.logs.log_state()
         speed = np.linalg.norm(state["velocity"], axis=1)
         positions = self.logs.element_positions()

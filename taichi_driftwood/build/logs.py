@@ -16,7 +16,7 @@ from ..analysis import AccumulationTracker, Catcher
 from ..coupling import FlowLogCoupler
 from ..logs import LogSystem, Obstacles
 from ..site import Site
-from .params import dem_params, log_shapes, max_substeps
+from .params import dem_params, log_shapes, max_substeps, release_times
 
 
 def obstacles(site: Site) -> Obstacles:
@@ -56,6 +56,7 @@ def build_logs(scene, site: Site, flow):
     """(LogSystem, FlowLogCoupler, AccumulationTracker) for a scene with [logs]."""
     pose = site.release
     logs = LogSystem(log_shapes(scene), pose.centroid, pose.angle, obstacles=obstacles(site), params=dem_params(scene))
-    coupling = FlowLogCoupler(site.grid, flow, logs, max_substeps=max_substeps(scene), start_time=scene.logs.release.start)
+    coupling = FlowLogCoupler(site.grid, flow, logs, max_substeps=max_substeps(scene),
+                              release_times=release_times(scene))
     tracker = AccumulationTracker(catchers(site), logs.n_logs)
     return logs, coupling, tracker

@@ -3,6 +3,8 @@ nothing here has a default of its own."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..config.sections import AUTO, AUTO_MAX_SUBSTEPS
 from ..flow import FlowDrag, FlowParams, initial
 from ..flow.boundaries import BoundarySpec
@@ -62,6 +64,12 @@ def max_substeps(scene) -> int:
     N dem.dt; the flow's CFL step still applies below it), or AUTO_MAX_SUBSTEPS for 'auto'."""
     n = scene.dem.substeps
     return AUTO_MAX_SUBSTEPS if n == AUTO else int(n)
+
+
+def release_times(scene) -> np.ndarray:
+    """(count,) when each log enters the water [s]: log k at start + k interval."""
+    rel = scene.logs.release
+    return rel.start + rel.interval * np.arange(scene.logs.count)
 
 
 def log_shapes(scene) -> list[LogShape]:

@@ -313,8 +313,9 @@ class ReleaseConfig:
     eta_from: float = key(0.0, doc="release region: fraction across where it starts", ge=0, le=1)
     eta_to: float = key(1.0, doc="release region: fraction across where it ends", ge=0, le=1)
     start: float = key(0.0, doc="time of the first release", unit="s", ge=0)
-    interval: float = key(0.0, doc="time between releases of successive logs (staggered release is not implemented "
-                                   "yet: only 0, all logs at start, is accepted)", unit="s", ge=0, le=0)
+    interval: float = key(0.0, doc="time between successive logs entering the water: log k enters at start + k "
+                                   "interval, where it was placed, once no log in the water lies over that place "
+                                   "(0 = all at start, as a cluster)", unit="s", ge=0, le=1e5)
 
     def check(self, path, given):
         if not self.s_end > self.s_start:

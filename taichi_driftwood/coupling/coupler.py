@@ -28,15 +28,22 @@ from .locate import BEYOND_END, ElementLocator
 class FlowLogCoupler:
     """Exchanges velocity (flow -> logs) and drag (logs -> flow) between a FlowSolver and a LogSystem."""
 
-    def __init__(self, grid, flow, logs, max_substeps: int = 400, start_time: float = 0.0):
+    def __init__(self, grid, flow, logs, max_substeps: int = 400, release_times=0.0):
         if max_substeps < 1:
             raise ValueError(f"coupling max_substeps = {max_substeps}: allowed range >= 1")
         self.flow = flow
         self.logs = logs
         self.max_substeps = max_substeps
         self.dt_dem = logs.params.dt
-        self.start_time = start_time  # the logs enter the water (the flow runs alone before) [s]
+        # when each log enters the water [s] (a number: all at once); the flow runs alone before the first
+        self.release_times = np.broadcast_to(np.asarray(release_times, dtype=np.float64), (logs.n_logs,)).copy()
+        self.start_time = float(self.release_times.min())
         self.dem_steps = 0  # DEM steps taken since the release: they end at start_time + dem_steps dt_dem
+        self.waiting = self.release_times > self.start_time   # held out of the water until their time comes
+        if self.waiting.any():
+            logs.hold_logs(self.waiting)
+        self._element_log = logs.log_of.to_numpy()[: logs.n_elements]
+        self._element_radius = logs.radius.to_numpy()[: logs.n_elements]
         self.locator = ElementLocator(grid, logs.n_elements)
         self.locator.seed(logs.element_positions())
         self.substeps_last = 0
@@ -45,7 +52,12 @@ class FlowLogCoupler:
 
     @property
     def released(self) -> bool:
+        """The first logs are in the water."""
         return self.flow.time >= self.start_time * (1 - 1e-12)
+
+    def released_logs(self) -> np.ndarray:
+        """(n_logs,) bool: the logs in the water (or that left the reach after it)."""
+        return ~self.waiting if self.released else np.zeros(self.logs.n_logs, dtype=bool)
 
     def stable_dt(self) -> float:
         """The flow's CFL step; before the release shortened to land on it, after it at most
@@ -64,6 +76,8 @@ class FlowLogCoupler:
             return
         dem_time = self.start_time + self.dem_steps * self.dt_dem
         n_sub = max(1, int(round((self.flow.time + dt - dem_time) / self.dt_dem)))
+        if self.waiting.any():
+            self.let_in_due_logs()
         self.sample_flow_at_elements()
         self.logs.reset_drag_impulse()
         self.logs.advance(n_sub)
@@ -72,15 +86,37 @@ class FlowLogCoupler:
         self.dem_steps += n_sub
         self.substeps_last = n_sub
 
+    def let_in_due_logs(self) -> None:
+        """The held logs whose release time has come enter the water, each once its place is clear:
+        no element of it within contact of an element of a log in the water (a log that drifted over
+        it holds it back to a later step)."""
+        due = self.waiting & (self.release_times <= self.flow.time * (1 + 1e-12))
+        if not due.any():
+            return
+        xy = self.logs.element_positions()
+        in_water = ~self.waiting[self._element_log]
+        entering = np.zeros_like(due)
+        for log in np.flatnonzero(due):
+            mine = self._element_log == log
+            reach = self._element_radius[mine][:, None] + self._element_radius[in_water][None, :]
+            gap = np.linalg.norm(xy[mine][:, None, :] - xy[in_water][None, :, :], axis=-1)
+            if not np.any(gap < reach):
+                entering[log] = True
+        if entering.any():
+            self.logs.let_in_logs(entering)
+            self.waiting &= ~entering
+
     def state_dict(self) -> dict:
         """The coupling's own state for a checkpoint (the flow and the logs save theirs)."""
         return {"fields": field_arrays(self), "locator": field_arrays(self.locator), "dem_steps": self.dem_steps,
+                "waiting": self.waiting.copy(),
                 "substeps_last": self.substeps_last, "lost_elements": self.lost_elements,
                 "past_end_elements": self.past_end_elements}
 
     def load_state_dict(self, state: dict) -> None:
         load_field_arrays(self, state["fields"], "coupling")
         load_field_arrays(self.locator, state["locator"], "coupling.locator")
+        self.waiting = np.asarray(state["waiting"], dtype=bool).copy()
         self.dem_steps, self.substeps_last, self.lost_elements, self.past_end_elements = (
             int(state[k]) for k in ("dem_steps", "substeps_last", "lost_elements", "past_end_elements"))
 

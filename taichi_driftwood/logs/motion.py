@@ -1,12 +1,13 @@
 """How the logs move (LogSystem's part): the rigid correction (Eqs. 5-9), the elements placed from
-their log (Eq. 8), the logs that move alone, and the logs retired when they leave the reach."""
+their log (Eq. 8), the logs that move alone, the logs retired when they leave the reach and those
+held out of the water until their release."""
 
 import numpy as np
 import taichi as ti
 
 from ..state import read_prefix
 from .contacts import cross
-from .layout import HISTORY_SLOTS, REJOINING, RELIST_STALE
+from .layout import HISTORY_SLOTS, REJOINING, RELIST_ALL, RELIST_STALE
 from .rigid import axis_of, rigid_velocity, wrap_angle
 
 
@@ -125,6 +126,24 @@ class RigidMotion:
                     self.relist_next[None] = RELIST_STALE                  # that was not listed
                     self.mark_stale(l)
 
+    @ti.func
+    def take_out(self, l):
+        """Log l out of every stage: it stops where it is, its elements unbinned and without contacts
+        (the partners' lists drop them at the next step)."""
+        self.retired[l] = ti.i8(1)
+        self.mark_stale(l)
+        self.log_velocity[l] = ti.Vector([0.0, 0.0])
+        self.omega[l] = 0.0
+        for k in range(self.first[l], self.first[l] + self.count[l]):
+            self.element_retired[k] = ti.i8(1)
+            self.velocity[k] = ti.Vector([0.0, 0.0])
+            self.spin[k] = 0.0
+            self.n_neighbours[k] = 0
+            self.n_element_contacts[k] = 0
+            self.n_pair_records[k] = 0
+            for slot in ti.static(range(HISTORY_SLOTS)):
+                self.n_obstacle_contacts[slot, k] = 0
+
     @ti.kernel
     def _retire_where(self, where: ti.template(), code: ti.i32) -> ti.i32:
         """Retire every log not yet retired whose elements all have ``where[e] == code``; returns how
@@ -138,23 +157,40 @@ class RigidMotion:
                     if where[k] != code:
                         outside = False
                 if outside:
-                    self.retired[l] = ti.i8(1)
-                    self.mark_stale(l)   # the partners' lists drop its elements at the next step
-                    self.log_velocity[l] = ti.Vector([0.0, 0.0])
-                    self.omega[l] = 0.0
-                    for k in range(self.first[l], self.first[l] + self.count[l]):
-                        self.element_retired[k] = ti.i8(1)
-                        self.velocity[k] = ti.Vector([0.0, 0.0])
-                        self.spin[k] = 0.0
-                        self.n_neighbours[k] = 0
-                        self.n_element_contacts[k] = 0
-                        self.n_pair_records[k] = 0
-                        for slot in ti.static(range(HISTORY_SLOTS)):
-                            self.n_obstacle_contacts[slot, k] = 0
+                    self.take_out(l)
                     retired += 1
         if retired > 0:
             self.relist_now[None] = ti.max(self.relist_now[None], RELIST_STALE)
         return retired
+
+    @ti.kernel
+    def _hold(self, held: ti.types.ndarray()):
+        ti.loop_config(serialize=self.serial)
+        for l in range(self.n_logs):
+            if held[l] != 0 and self.retired[l] == 0:
+                self.take_out(l)
+        self.relist_now[None] = ti.max(self.relist_now[None], RELIST_STALE)
+
+    @ti.kernel
+    def _let_in(self, entering: ti.types.ndarray()):
+        ti.loop_config(serialize=self.serial)
+        for l in range(self.n_logs):
+            if entering[l] != 0 and self.retired[l] != 0:
+                self.retired[l] = ti.i8(0)
+                for k in range(self.first[l], self.first[l] + self.count[l]):
+                    self.element_retired[k] = ti.i8(0)
+                self.place_elements(l, -self.omega[l])
+        self.relist_now[None] = RELIST_ALL
+
+    def hold_logs(self, held) -> None:
+        """Keep the logs where ``held`` (n_logs,) is true out of the water until :meth:`let_in_logs`
+        (a staggered release): out of every stage, as a retired log, where they were placed."""
+        self._hold(np.ascontiguousarray(held, dtype=np.int32))
+
+    def let_in_logs(self, entering) -> None:
+        """The held logs where ``entering`` (n_logs,) is true enter the water, at rest, where they
+        were held; every list is rebuilt at the next step."""
+        self._let_in(np.ascontiguousarray(entering, dtype=np.int32))
 
     def retire_logs(self, where, code: int) -> int:
         """Take out of the model every log whose elements all have ``where[e] == code`` (an integer

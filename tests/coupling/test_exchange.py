@@ -70,7 +70,7 @@ def test_a_log_grounds_on_a_shallow_bar_and_floats_when_the_water_rises():
     while flow.time < 60.0:  # settle the low flow first
         flow.step(flow.stable_dt())
     logs = _logs(grid, [[70.0, 0.0]], [0.0], length=3.0, grounding=True)
-    coupling = FlowLogCoupler(grid, flow, logs, start_time=flow.time)
+    coupling = FlowLogCoupler(grid, flow, logs, release_times=flow.time)
     x0 = logs.log_state()["centroid"][0, 0]
     depth_under_log = []
     while flow.time < 75.0:
