@@ -4,15 +4,21 @@ Definitions (our choice; the paper gives none):
 
 - a log *rests* when its centroid speed has stayed below ``rest_speed`` [m/s] for at least
   ``rest_time`` [s] (checked at every call of :meth:`AccumulationTracker.update`);
-- a resting log is *caught at catcher k* (a pier, or the forest) when one of its elements touches k
-  (surface gap below ``touch_gap`` [m]) or when it touches a resting log caught at k: a chain of
-  resting logs. A log that connects to several catchers belongs to the one it reaches in the fewest
-  links (ties: the lower catcher index);
+- a resting log is *caught at catcher k* (a pier, or the forest) when k holds it: when the
+  contact forces of the last DEM step (:class:`Loads`) carry load from it to k, pressing on k
+  directly or through a chain of resting logs pressed together. A log with load paths to several
+  catchers belongs to the one of its strongest path: the path whose weakest contact force is the
+  largest (direct: the catcher it presses on hardest; ties: the lower catcher index). So a log in a
+  pier jam that brushes a tree is the pier's;
+- a resting log that no load path reaches (or every log, without :class:`Loads`) is caught at k
+  when one of its elements touches k (surface gap below ``touch_gap`` [m]) or when it touches a
+  resting log caught at k, reached in the fewest links (ties: the lower catcher index);
 - accumulation ratio = logs caught / logs released.
 """
 
 from __future__ import annotations
 
+import heapq
 from collections import deque
 from dataclasses import dataclass
 
@@ -50,6 +56,16 @@ class Catcher:
         return best
 
 
+@dataclass(frozen=True)
+class Loads:
+    """The normal contact forces of the last DEM step, summed per log: ``held`` (n, 3) rows
+    (log, catcher index, force [N]) of a log pressed on a catcher, ``pairs`` (m, 3) rows
+    (log a, log b, force [N]) of two logs pressed together."""
+
+    held: np.ndarray
+    pairs: np.ndarray
+
+
 class AccumulationTracker:
     """Rest clocks per log and the caught-by bookkeeping, updated on an output schedule."""
 
@@ -69,7 +85,7 @@ class AccumulationTracker:
         return [c.label for c in self.catchers]
 
     def update(self, time: float, speed: np.ndarray, released: np.ndarray, element_xy: np.ndarray,
-               element_radius: np.ndarray, element_log: np.ndarray) -> np.ndarray:
+               element_radius: np.ndarray, element_log: np.ndarray, loads: Loads | None = None) -> np.ndarray:
         """Refresh the rest clocks and the catch graph; returns caught_by (catcher index or -1)."""
         self.released = np.asarray(released, dtype=bool)
         slow = (np.asarray(speed) < self.rest_speed) & self.released
@@ -78,9 +94,9 @@ class AccumulationTracker:
         self.caught_by[:] = NOT_CAUGHT
         if not resting.any():
             return self.caught_by.copy()
+        frontier = deque(self._held_by_load(resting, loads) if loads is not None else ())
         on = resting[element_log]
         xy, rad, owner = element_xy[on], element_radius[on], element_log[on]
-        frontier = deque()
         for k, catcher in enumerate(self.catchers):
             touching = np.unique(owner[catcher.gap(xy, rad) < self.touch_gap])
             for log in touching:
@@ -95,6 +111,41 @@ class AccumulationTracker:
                     self.caught_by[other] = self.caught_by[log]
                     frontier.append(other)
         return self.caught_by.copy()
+
+    def _held_by_load(self, resting: np.ndarray, loads: Loads) -> list[int]:
+        """Set caught_by of the resting logs a load path reaches, by their strongest path (a widest
+        path search from the catchers; ties to the lower catcher index); returns them, strongest first."""
+        pressed: dict[tuple[int, int], float] = {}
+        for log, k, force in loads.held:
+            if resting[int(log)] and force > 0:
+                pressed[int(log), int(k)] = pressed.get((int(log), int(k)), 0.0) + float(force)
+        partners: dict[int, list[tuple[float, int]]] = {}
+        for a, b, force in loads.pairs:
+            a, b = int(a), int(b)
+            if resting[a] and resting[b] and force > 0:
+                partners.setdefault(a, []).append((float(force), b))
+                partners.setdefault(b, []).append((float(force), a))
+        strength = np.zeros(len(resting))   # the weakest force of the best path found so far [N]
+        heap = []
+        for (log, k), force in sorted(pressed.items()):
+            if force > strength[log]:
+                strength[log], self.caught_by[log] = force, k
+        for log in np.flatnonzero(self.caught_by >= 0):
+            heapq.heappush(heap, (-strength[log], int(self.caught_by[log]), int(log)))
+        order: list[int] = []
+        done: set[int] = set()
+        while heap:
+            weakest, k, log = heapq.heappop(heap)
+            if log in done or (-weakest, k) != (strength[log], self.caught_by[log]):
+                continue   # reached by a stronger path since it was pushed
+            done.add(log)
+            order.append(log)
+            for force, other in partners.get(log, ()):
+                path = min(-weakest, force)
+                if other not in done and (path > strength[other] or (path == strength[other] and k < self.caught_by[other])):
+                    strength[other], self.caught_by[other] = path, k
+                    heapq.heappush(heap, (-path, k, other))
+        return order
 
     def state_dict(self) -> dict:
         return {"still_since": self.still_since.copy(), "caught_by": self.caught_by.copy(),

@@ -11,6 +11,7 @@ from dataclasses import asdict, dataclass, field, fields
 import numpy as np
 
 from ..coupling.locate import BEYOND_END
+from .accumulation import Loads
 
 
 @dataclass
@@ -29,8 +30,14 @@ class LogHistory:
 class LogMonitor:
     """Call on a schedule: ``monitor(sim)``. ``latest`` holds the last log state read."""
 
-    def __init__(self, logs, coupling, tracker, lengths, diameters):
+    def __init__(self, logs, coupling, tracker, lengths, diameters, catcher_of: dict | None = None):
+        """``catcher_of``: {obstacle kind ("circle", "rectangle"): (n,) catcher index of each obstacle
+        of that kind, -1 for none}; given, the logs record their contacts and the tracker attributes
+        each caught log by its load path (:class:`~taichi_driftwood.analysis.accumulation.Loads`)."""
         self.logs, self.coupling, self.tracker = logs, coupling, tracker
+        self.catcher_of = catcher_of
+        if catcher_of is not None:
+            logs.record_contacts(True)
         self.length = np.asarray(lengths, dtype=np.float64)
         self.diameter = np.asarray(diameters, dtype=np.float64)
         self.element_log = logs.log_of.to_numpy()[: logs.n_elements]
@@ -38,6 +45,19 @@ class LogMonitor:
         self.elements_per_log = np.bincount(self.element_log, minlength=logs.n_logs)
         self.history = LogHistory()
         self.latest: dict | None = None
+
+    def loads(self) -> Loads:
+        """The normal contact forces of the last DEM step, per log and catcher and per log pair."""
+        contacts = self.logs.contact_forces()
+        on = contacts["obstacles"]
+        catcher = np.full(len(on["log"]), -1)
+        for kind, of in self.catcher_of.items():
+            mine = on["kind"] == kind
+            catcher[mine] = np.asarray(of)[on["index"][mine]]
+        held = catcher >= 0
+        pairs = contacts["logs"]
+        return Loads(held=np.stack([on["log"][held], catcher[held], on["normal_force"][held]], axis=1),
+                     pairs=np.column_stack([pairs["logs"], pairs["normal_force"]]))
 
     def state_dict(self) -> dict:
         """The history and the accumulation bookkeeping (the log state itself is the LogSystem's)."""
@@ -54,7 +74,8 @@ class LogMonitor:
         state = self.logs.log_state()
         speed = np.linalg.norm(state["velocity"], axis=1)
         positions = self.logs.element_positions()
-        caught = self.tracker.update(sim.clock.time, speed, released, positions, self.element_radius, self.element_log)
+        caught = self.tracker.update(sim.clock.time, speed, released, positions, self.element_radius, self.element_log,
+                                     self.loads() if self.catcher_of is not None and self.logs.contacts_recorded() else None)
         peaks = self.logs.overlap_peaks()
         worst = int(np.argmax(peaks))
         overlap = float(peaks[worst])

@@ -36,6 +36,17 @@ def obstacles(site: Site) -> Obstacles:
                      left_bank=grid.bank("eta_max"), right_bank=grid.bank("eta_min"))
 
 
+def obstacle_catchers(site: Site) -> dict[str, np.ndarray]:
+    """{obstacle kind: catcher index of each obstacle of that kind (-1: none)} in the order
+    :func:`obstacles` lays them out: circle piers, then trees (the forest, after the piers), and
+    rectangular piers; catcher k is :func:`catchers`' k-th."""
+    circles = [k for k, pier in enumerate(site.piers) if pier.config.shape == "circle"]
+    rectangles = [k for k, pier in enumerate(site.piers) if pier.config.shape != "circle"]
+    forest = len(site.piers)
+    circles += [forest] * sum(len(patch.trees) for patch in site.forest)
+    return {"circle": np.array(circles, dtype=np.int64), "rectangle": np.array(rectangles, dtype=np.int64)}
+
+
 def catchers(site: Site) -> list[Catcher]:
     """'pier 1' .. 'pier N' in scene order (the paper numbers them from the outer bank), then 'forest'."""
     out = []

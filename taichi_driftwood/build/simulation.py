@@ -23,7 +23,7 @@ from ..output.logs_hdf5 import LogWriter
 from ..runtime import active
 from ..simulation import RunInterrupted, Simulation, SimulationAborted, TimeInterval
 from ..site import Site
-from .logs import build_logs
+from .logs import build_logs, obstacle_catchers
 from .params import boundary_specs, flow_drag, flow_params, initial_state
 from .validate import validate
 
@@ -54,7 +54,8 @@ def build_simulation(scene: Scene, *, site: Site | None = None, with_logs: bool 
     sim.accumulation = tracker
     if logs is not None:
         lengths = [scene.logs.length_of(k) for k in range(logs.n_logs)]
-        monitor = LogMonitor(logs, coupling, tracker, lengths, [scene.logs.diameter] * logs.n_logs)
+        monitor = LogMonitor(logs, coupling, tracker, lengths, [scene.logs.diameter] * logs.n_logs,
+                             catcher_of=obstacle_catchers(site) if tracker.catchers else None)
         sim.add_callback("logs", monitor, TimeInterval(LOG_MONITOR_INTERVAL))
         sim.add_callback("log_guard", LogGuard(monitor, scene.dem.overlap_limit * scene.logs.diameter,
                                                scene.logs.diameter), TimeInterval(LOG_MONITOR_INTERVAL))

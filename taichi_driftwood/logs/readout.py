@@ -165,6 +165,10 @@ class LogReadout:
         :meth:`spring_energy` (off by default: recording costs a few per cent of a step in a jam)."""
         self.recording[None] = int(on)
 
+    def contacts_recorded(self) -> bool:
+        """Whether the last step recorded its contacts (:meth:`contact_forces` can be read)."""
+        return bool(self.recorded.to_numpy())
+
     def contact_forces(self) -> dict[str, dict[str, np.ndarray]]:
         """The contacts of the last step and their Eq. 4 forces, when it recorded them
         (:meth:`record_contacts`, else RuntimeError; none after :meth:`set_log_state` until the next
@@ -177,7 +181,7 @@ class LogReadout:
         (n, 2), the lower element first; for ``"obstacles"``, ``element``, ``log``, ``obstacle`` (the
         id of the contact search), ``kind`` ("left_bank", "right_bank", "circle", "rectangle") and
         ``index`` within its kind (:meth:`Obstacles.kinds_and_indices`)."""
-        if not self.recorded.to_numpy():
+        if not self.contacts_recorded():
             raise RuntimeError("LogSystem.contact_forces: the last step did not record its contacts; call "
                                "record_contacts() before the steps")
         return {"logs": self._pair_contacts(), "obstacles": self._obstacle_contacts()}

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from taichi_driftwood.analysis import AccumulationTracker, Catcher
+from taichi_driftwood.analysis import AccumulationTracker, Catcher, Loads
 
 D = 0.2  # element diameter [m]
 
@@ -78,3 +78,40 @@ def test_touching_logs_matches_all_pairs():
         expected.setdefault(a, set()).add(b)
     assert len(expected) > 20  # the random logs cross: the test has pairs to find
     assert _touching_logs(xy, rad, owner, 0.05) == expected
+
+
+def _jam_beside_a_tree():
+    """Pier 1 at the origin; log 0 rests against it, log 1 against log 0 and brushes a tree (the
+    forest's last trunk) on its other side; log 2 rests against the tree alone."""
+    pier = Catcher("pier 1", np.array([[0.0, 0.0]]), radii=np.array([0.5]))
+    forest = Catcher("forest", np.array([[-1.5, 0.0], [-1.5, 8.0]]), radii=np.array([0.6, 0.6]))
+    logs = [_log(-0.6, 0.0, 4.0), _log(-0.8, 0.0, 4.0), _log(-2.2, 8.0, 4.0)]
+    xy = np.concatenate(logs)
+    owner = np.concatenate([np.full(len(l), k) for k, l in enumerate(logs)])
+    tracker = AccumulationTracker([pier, forest], n_logs=3, rest_time=0.0)
+    return tracker, xy, np.full(len(xy), 0.5 * D), owner
+
+
+def test_a_log_in_a_pier_jam_that_brushes_a_tree_is_the_piers():
+    tracker, xy, rad, owner = _jam_beside_a_tree()
+    still, released = np.zeros(3), np.ones(3, bool)
+    # by geometry alone log 1 touches the tree directly and the pier only through log 0
+    np.testing.assert_array_equal(tracker.update(0.0, still, released, xy, rad, owner), [0, 1, 1])
+    # the drag on logs 0 and 1 goes to the pier through their contact; the tree only brushes log 1
+    loads = Loads(held=np.array([[0, 0, 800.0], [1, 1, 5.0], [2, 1, 300.0]]), pairs=np.array([[0, 1, 300.0]]))
+    np.testing.assert_array_equal(tracker.update(1.0, still, released, xy, rad, owner, loads), [0, 0, 1])
+    np.testing.assert_array_equal(tracker.counts(), [2, 1])
+
+
+def test_the_strongest_load_path_wins():
+    tracker, xy, rad, owner = _jam_beside_a_tree()
+    still, released = np.zeros(3), np.ones(3, bool)
+    # log 1 presses on the tree harder than its weak contact with log 0 can carry to the pier
+    loads = Loads(held=np.array([[0, 0, 800.0], [1, 1, 120.0]]), pairs=np.array([[0, 1, 40.0]]))
+    np.testing.assert_array_equal(tracker.update(0.0, still, released, xy, rad, owner, loads), [0, 1, 1])
+    # a log pressed on nothing by the last step falls back to the touch rule (log 2 here)
+    loads = Loads(held=np.array([[0, 0, 800.0]]), pairs=np.array([[0, 1, 300.0]]))
+    np.testing.assert_array_equal(tracker.update(1.0, still, released, xy, rad, owner, loads), [0, 0, 1])
+    # a moving log carries no load path: log 0 moves, and log 1 falls back to the touch rule (the tree)
+    moving = np.array([1.0, 0.0, 0.0])
+    np.testing.assert_array_equal(tracker.update(2.0, moving, released, xy, rad, owner, loads), [-1, 1, 1])
