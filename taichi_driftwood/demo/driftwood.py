@@ -30,7 +30,7 @@ import numpy as np
 
 from .reference import ReferenceRun, cores_available, reference_surface
 
-SCENES = ("bend", "forest")
+SCENES = ("bend", "forest", "bare_bar")
 QUICK = {"logs": {"count": 30}, "run_after_release": 20.0, "frame_interval": 1.0}
 PAPER = {"numerics": {"preset": "paper"}, "run": {"duration": 1200.0}}
 FRAME_INTERVAL = 2.0  # simulated seconds between GIF frames
