@@ -14,7 +14,8 @@ meanwhile (demo/reference.py). The demo writes no checkpoint: it is run again fr
 run continued from a checkpoint (``python -m taichi_driftwood run --restart``) would not make its
 GIF and figures. Ctrl-C stops it after the step in progress, and the figures show the run so far.
 
-``--quick`` is a smoke run (30 logs, 20 s after the release); ``--paper`` the paper's numerics
+``--quick`` is a short run (30 logs released closer to the bridge, 45 s after the release: they
+reach the piers and the first are caught); ``--paper`` the paper's numerics
 (cells 5 m x 1 m, dt = 5e-4 s) and its 20 minutes.
 """
 
@@ -31,7 +32,10 @@ import numpy as np
 from .reference import ReferenceRun, cores_available, reference_surface
 
 SCENES = ("bend", "forest", "bare_bar")
-QUICK = {"logs": {"count": 30}, "run_after_release": 20.0, "frame_interval": 1.0}
+# --quick: 30 logs released 50-110 m upstream of the piers, 45 s with logs: they reach the bridge
+# and the first rest there long enough to count as caught (analysis.accumulation: 10 s at rest)
+QUICK = {"logs": {"count": 30}, "release": {"s_start": 170.0, "s_end": 230.0}, "run_after_release": 45.0,
+         "frame_interval": 1.0}
 PAPER = {"numerics": {"preset": "paper"}, "run": {"duration": 1200.0}}
 FRAME_INTERVAL = 2.0  # simulated seconds between GIF frames
 
@@ -62,7 +66,8 @@ def build(name: str = "bend", quick: bool = False, paper: bool = False, duration
         raw = _merge(raw, PAPER)
     if quick:
         release_start = raw["logs"]["release"]["start"]
-        raw = _merge(raw, {"logs": {**raw["logs"], **QUICK["logs"]},
+        release = {**raw["logs"]["release"], **QUICK["release"]}
+        raw = _merge(raw, {"logs": {**raw["logs"], **QUICK["logs"], "release": release},
                            "run": {"duration": release_start + QUICK["run_after_release"]},
                            "output": {"snapshot_interval": 5.0}})
     if duration is not None:

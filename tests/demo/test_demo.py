@@ -40,19 +40,20 @@ def test_quick_demo_writes_every_output(scene, in_process, tmp_path, capsys):
         summary = demo_in_a_subprocess(*args)
         assert "[Taichi]" not in summary
     assert "accumulation ratio" in summary and "dam-up" in summary and "caught at pier 4" in summary
-    # quick: release at 60 s, 20 s of logs, a frame every 1 s from t = 0 -> 81 frames
+    # quick: release at 60 s, 45 s of logs, a frame every 1 s from t = 0 -> 106 frames
     with Image.open(tmp_path / f"{scene}.gif") as gif:
-        assert gif.n_frames == 81
+        assert gif.n_frames == 106
     for name in ("final.png", "accumulation.png", "profiles.png"):
         assert (tmp_path / name).stat().st_size > 10_000
     with h5py.File(tmp_path / f"{scene}.h5", "r") as f:
         logs = f["logs"]
-        assert logs["time"].shape[0] == 81  # a row every second
-        assert logs["centroid"].shape == (81, 30, 2)
+        assert logs["time"].shape[0] == 106  # a row every second
+        assert logs["centroid"].shape == (106, 30, 2)
         assert int(f["run_status"][0]) == 1  # finished
         assert (logs["lost_elements"][:] == 0).all()  # no element left the channel
         x = logs["centroid"][-1, :, 0]
-        assert np.all(x > logs["centroid"][60, :, 0] + 20.0)  # 20 s after release the logs have drifted
+        assert np.all(x > logs["centroid"][60, :, 0] + 20.0)  # after the release the logs have drifted
+        assert logs["accumulation_ratio"][-1] > 0  # and reached the bridge: some are caught
         balance = f["diagnostics/volume_balance_error"][:]
         volume = f["diagnostics/volume"][:]
         assert np.abs(balance).max() < 1e-9 * volume.max()  # volume conserved to round-off (f64)
