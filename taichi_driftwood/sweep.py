@@ -25,13 +25,18 @@ class Member:
     raw: dict  # the scene as raw TOML dict
 
 
-def members(raw: dict, lengths, seeds, count: int | None = None, duration: float | None = None) -> list[Member]:
-    """One member per (length, seed): every log of the member has that length."""
+def members(raw: dict, lengths, seeds, count: int | None = None, duration: float | None = None,
+            interval: float | None = None) -> list[Member]:
+    """One member per (length, seed): every log of the member has that length. ``interval``: the
+    logs enter one after another, ``interval`` seconds apart (logs.release.interval; default: the
+    scene's, a cluster for the shipped scenes)."""
     out = []
     for length in lengths:
         for seed in seeds:
-            logs = {**raw["logs"], "lengths": [float(length)],
-                    "release": {**raw["logs"]["release"], "seed": int(seed)}}
+            release = {**raw["logs"]["release"], "seed": int(seed)}
+            if interval is not None:
+                release["interval"] = float(interval)
+            logs = {**raw["logs"], "lengths": [float(length)], "release": release}
             if count is not None:
                 logs["count"] = int(count)
             changed = {**raw, "logs": logs, "scene": {**raw["scene"], "name": f"{raw['scene']['name']}_L{length:g}_s{seed}"}}
@@ -73,13 +78,17 @@ def run_all(items: list[Member], workers: int = 2, scheduler: str | None = None,
         return list(pool.map(run_member, items, [arch] * len(items), [threads] * len(items)))
 
 
-def span_ratio_table(results: list[dict], span: float) -> dict:
-    """Per length: span ratio, mean, min and max accumulation ratio over the seeds."""
+def span_ratio_table(results: list[dict], span: float, gap: float | None = None) -> dict:
+    """Per length: span ratio (length / ``span``, the piers' centre spacing), the clear-gap ratio
+    (length / ``gap``, the clear width between two piers, when given), and the mean, min and max
+    accumulation ratio over the seeds."""
     table = {}
     for length in sorted({r["length"] for r in results}):
         ratios = np.array([r["ratio"] for r in results if r["length"] == length])
         table[length] = {"span_ratio": length / span, "mean": float(ratios.mean()), "min": float(ratios.min()),
                          "max": float(ratios.max()), "seeds": len(ratios)}
+        if gap is not None:
+            table[length]["gap_ratio"] = length / gap
     return table
 
 
