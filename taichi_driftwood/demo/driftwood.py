@@ -156,8 +156,16 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
         "volume_balance_error_m3": float(_last_diagnostic(result.path, "volume_balance_error")),
         "wall_s": time.perf_counter() - wall0, "wall_logs_run_s": wall_logs, "frames": len(frames),
         "gif": str(gif), "h5": str(result.path), "logs_in_water": int(state["released"].sum()) if state else 0,
+        "caught_by_length": capture_by_length(monitor.length, tracker.caught_by, tracker.released),
     }
     return summary
+
+
+def capture_by_length(lengths, caught_by, released) -> dict[float, tuple[int, int]]:
+    """{log length [m]: (logs of that length caught, released)}."""
+    lengths, caught, released = np.asarray(lengths), np.asarray(caught_by) >= 0, np.asarray(released, dtype=bool)
+    return {float(L): (int((caught & released & (lengths == L)).sum()), int((released & (lengths == L)).sum()))
+            for L in np.unique(lengths)}
 
 
 def _last_diagnostic(path, name):
@@ -173,6 +181,8 @@ def print_summary(summary: dict) -> None:
     for label, count in summary["caught"].items():
         print(f"  caught at {label}: {count}")
     print(f"  accumulation ratio: {summary['accumulation_ratio']:.2f}")
+    print("  caught by length: " + ", ".join(f"{length:g} m {caught}/{released}"
+                                            for length, (caught, released) in summary["caught_by_length"].items()))
     print(f"  dam-up upstream of the piers: max {summary['dam_up_max_cm']:.1f} cm, width-averaged "
           f"{summary['dam_up_section_cm']:.1f} cm at s = {summary['dam_up_section_s']:.0f} m")
     print(f"  left the reach: {summary['logs_past_outlet']} logs; elements ever beyond a bank: "

@@ -1,6 +1,7 @@
 """The demo end to end on both shipped scenes (--quick): GIF frames, HDF5 log rows, figures, summary."""
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -40,6 +41,7 @@ def test_quick_demo_writes_every_output(scene, in_process, tmp_path, capsys):
         summary = demo_in_a_subprocess(*args)
         assert "[Taichi]" not in summary
     assert "accumulation ratio" in summary and "dam-up" in summary and "caught at pier 4" in summary
+    assert re.search(r"caught by length: 8 m \d+/\d+, 10 m \d+/\d+, 12 m \d+/\d+", summary)
     # quick: release at 60 s, 45 s of logs, a frame every 1 s from t = 0 -> 106 frames
     with Image.open(tmp_path / f"{scene}.gif") as gif:
         assert gif.n_frames == 106
