@@ -30,7 +30,7 @@ def validate(scene) -> Site:
     _check_initial(scene, grid)
     piers = _placed_piers(scene, grid)
     forest = _placed_forest(scene, grid)
-    release = _checked_logs(scene, grid, z_bed) if scene.has_logs else None  # logs.count = 0: no logs
+    release = _checked_logs(scene, grid, z_bed, _fixed_circles(piers, forest)) if scene.has_logs else None  # count 0: none
     return Site(grid, z_bed, manning, piers, forest, release)
 
 
@@ -112,8 +112,17 @@ def _placed_forest(scene, grid) -> tuple:
     return tuple(place_patch(grid, patch) for patch in scene.forest)
 
 
-def _checked_logs(scene, grid, z_bed):
-    """The seeded release poses of the logs, once the logs, their release and the DEM step are checked."""
+def _fixed_circles(piers, forest) -> np.ndarray:
+    """(n, 3) circles (x, y, radius) [m] the released logs keep clear of: each pier's enclosing circle
+    and each trunk."""
+    circles = [[*pier.centre, pier.half_extent] for pier in piers]
+    circles += [[x, y, 0.5 * patch.config.diameter] for patch in forest for x, y in patch.trees]
+    return np.array(circles, dtype=np.float64).reshape(-1, 3)
+
+
+def _checked_logs(scene, grid, z_bed, fixed):
+    """The seeded release poses of the logs, once the logs, their release and the DEM step are checked;
+    ``fixed``: the circles the logs are placed clear of (_fixed_circles)."""
     logs = scene.logs
     rel = logs.release
     if rel.start >= scene.run.duration:
@@ -132,7 +141,7 @@ def _checked_logs(scene, grid, z_bed):
         raise SceneError("logs.count", logs.count,
                          f"the logs cover {plan / region:.0%} of the release region ({region:.4g} m2); allowed at most "
                          f"{RELEASE_PACKING_LIMIT:.0%}: enlarge logs.release or release fewer logs")
-    poses = _placed_release(scene, grid)
+    poses = _placed_release(scene, grid, fixed)
     _check_dem_step(scene)
     if scene.initial.kind == "dry" and rel.start == 0 and logs.count:
         raise SceneError("logs.release.start", rel.start,
@@ -149,13 +158,14 @@ def _checked_logs(scene, grid, z_bed):
     return poses
 
 
-def _placed_release(scene, grid):
-    """The seeded release: every log placed clear of the others and of the banks (the packing check
-    above is necessary, not sufficient), with NumPy, before anything is compiled."""
+def _placed_release(scene, grid, fixed):
+    """The seeded release: every log placed clear of the others, the banks, the piers and the trees
+    (the packing check above is necessary, not sufficient), with NumPy, before anything is compiled."""
     logs, release = scene.logs, scene.logs.release
     try:
         return random_cluster(grid, [logs.length_of(k) for k in range(logs.count)], logs.diameter,
-                              (release.s_start, release.s_end), (release.eta_from, release.eta_to), seed=release.seed)
+                              (release.s_start, release.s_end), (release.eta_from, release.eta_to), seed=release.seed,
+                              fixed=fixed)
     except ReleaseError as err:
         raise SceneError("logs.release", None, str(err).removeprefix("logs.release: ")) from None
 

@@ -2,8 +2,8 @@
 
 Logs are placed as a cluster in a region of the channel given in channel coordinates
 (centreline distance s [m], fraction across eta 0..1): centroids drawn uniformly, headings drawn
-uniformly, each log accepted only if it keeps a clear gap to every log already placed and to both
-banks. The generator is seeded, so a seed fixes the release exactly and ensembles vary it.
+uniformly, each log accepted only if it keeps a clear gap to every log already placed, to both
+banks and to the piers and trunks. The generator is seeded, so a seed fixes the release exactly and ensembles vary it.
 """
 
 from __future__ import annotations
@@ -49,6 +49,13 @@ def _segment_gaps(p, q, P, Q) -> np.ndarray:
     return np.where(crossing, 0.0, gaps)
 
 
+def _point_segment_gaps(points: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Distances (n,) from each point to the segment p-q."""
+    pq = q - p
+    t = np.clip((points - p) @ pq / max(float(pq @ pq), 1e-300), 0.0, 1.0)
+    return np.linalg.norm(points - (p + t[:, None] * pq), axis=1)
+
+
 class _CentreHash:
     """The centres of the logs placed so far, hashed on square cells of side ``reach``: every centre
     within ``reach`` of a point lies in its cell or one of the 8 around it."""
@@ -79,13 +86,14 @@ def _rows_near(grid, s: float, reach: float) -> slice:
 
 
 def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int, gap: float | None = None,
-                   heading_spread_deg: float = 180.0) -> LogPose:
+                   heading_spread_deg: float = 180.0, fixed: np.ndarray | None = None) -> LogPose:
     """Place ``len(lengths)`` logs of the given lengths without overlap in the region, each wholly in
-    the channel (clear of the banks, neither end past the inlet or the outlet section).
+    the channel (clear of the banks, neither end past the inlet or the outlet section) and clear of
+    the ``fixed`` circles (n, 3: x, y, radius [m]; piers, trunks).
 
     ``heading_spread_deg``: headings are drawn within +-spread/2 of the channel direction (180 =
-    any heading). ``gap`` is the clear distance kept between logs and to the banks (default: one
-    diameter).
+    any heading). ``gap`` is the clear distance kept between logs and to the banks and the fixed
+    circles (default: one diameter).
     """
     rng = np.random.default_rng(seed)
     gap = diameter if gap is None else gap
@@ -94,6 +102,7 @@ def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int
     ends = np.empty((len(lengths), 2, 2))  # (log, end, xy) of the logs placed so far
     centres = np.empty((len(lengths), 2))
     placed = _CentreHash(float(lengths.max(initial=0.0)) + diameter + gap)  # any log that can come within reach
+    fixed = np.zeros((0, 3)) if fixed is None else np.asarray(fixed, dtype=np.float64).reshape(-1, 3)
     angles = []
     for k, length in enumerate(lengths):
         for _ in range(MAX_TRIES_PER_LOG):
@@ -109,6 +118,8 @@ def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int
             if any(distance_to_polyline(bank, *e) < clear for e in (p, q, c) for bank in near_banks):
                 continue
             if cell_of_point(grid, *p, rows) is None or cell_of_point(grid, *q, rows) is None:  # out of the channel
+                continue
+            if fixed.size and np.any(_point_segment_gaps(fixed[:, :2], p, q) < fixed[:, 2] + clear):
                 continue
             candidates = placed.around(c)
             if candidates.size:  # only logs whose centres are near enough can come within diameter + gap
