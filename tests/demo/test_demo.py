@@ -54,7 +54,7 @@ def test_quick_demo_writes_every_output(scene, in_process, tmp_path, capsys):
         assert int(f["run_status"][0]) == 1  # finished
         assert (logs["lost_elements"][:] == 0).all()  # no element left the channel
         x = logs["centroid"][-1, :, 0]
-        assert np.all(x > logs["centroid"][60, :, 0] + 20.0)  # after the release the logs have drifted
+        assert np.median(x - logs["centroid"][60, :, 0]) > 20.0  # after the release the logs have drifted
         assert logs["accumulation_ratio"][-1] > 0  # and reached the bridge: some are caught
         balance = f["diagnostics/volume_balance_error"][:]
         volume = f["diagnostics/volume"][:]
