@@ -25,6 +25,7 @@ class LogHistory:
     lost_elements: list = field(default_factory=list)  # elements found beyond a bank
     past_end_elements: list = field(default_factory=list)  # elements beyond the inlet or outlet section
     logs_past_end: list = field(default_factory=list)  # logs wholly beyond the inlet or outlet (left the reach)
+    catcher_force: list = field(default_factory=list)  # (n_catchers, 2) force of the logs on each catcher [N]
 
 
 class LogMonitor:
@@ -46,14 +47,30 @@ class LogMonitor:
         self.history = LogHistory()
         self.latest: dict | None = None
 
-    def loads(self) -> Loads:
-        """The normal contact forces of the last DEM step, per log and catcher and per log pair."""
-        contacts = self.logs.contact_forces()
-        on = contacts["obstacles"]
+    def _catcher_of_contacts(self, on: dict) -> np.ndarray:
+        """The catcher index of each element-obstacle contact (-1: a bank)."""
         catcher = np.full(len(on["log"]), -1)
         for kind, of in self.catcher_of.items():
             mine = on["kind"] == kind
             catcher[mine] = np.asarray(of)[on["index"][mine]]
+        return catcher
+
+    def catcher_forces(self, contacts: dict | None) -> np.ndarray:
+        """(n_catchers, 2) the force of the logs on each catcher in the last DEM step [N]: minus the
+        Eq. 4 forces of its contacts on the elements (zero while the contacts are not recorded)."""
+        out = np.zeros((len(self.tracker.catchers), 2))
+        if contacts is not None:
+            on = contacts["obstacles"]
+            catcher = self._catcher_of_contacts(on)
+            held = catcher >= 0
+            np.add.at(out, catcher[held], -on["force"][held])
+        return out
+
+    def loads(self, contacts: dict) -> Loads:
+        """The normal contact forces of the last DEM step (``LogSystem.contact_forces()``), per log and
+        catcher and per log pair."""
+        on = contacts["obstacles"]
+        catcher = self._catcher_of_contacts(on)
         held = catcher >= 0
         pairs = contacts["logs"]
         return Loads(held=np.stack([on["log"][held], catcher[held], on["normal_force"][held]], axis=1),
@@ -74,8 +91,9 @@ class LogMonitor:
         state = self.logs.log_state()
         speed = np.linalg.norm(state["velocity"], axis=1)
         positions = self.logs.element_positions()
+        contacts = self.logs.contact_forces() if self.catcher_of is not None and self.logs.contacts_recorded() else None
         caught = self.tracker.update(sim.clock.time, speed, released, positions, self.element_radius, self.element_log,
-                                     self.loads() if self.catcher_of is not None and self.logs.contacts_recorded() else None)
+                                     None if contacts is None else self.loads(contacts))
         peaks = self.logs.overlap_peaks()
         worst = int(np.argmax(peaks))
         overlap = float(peaks[worst])
@@ -93,6 +111,7 @@ class LogMonitor:
         past = self.coupling.locator.statuses(self.logs.n_elements) == BEYOND_END
         h.logs_past_end.append(int((np.bincount(self.element_log[past], minlength=self.logs.n_logs)
                                     == self.elements_per_log).sum()))
+        h.catcher_force.append(self.catcher_forces(contacts))
         self.latest = dict(state, speed=speed, released=released, retired=retired, caught_by=caught, caught=caught >= 0,
                            length=self.length, diameter=self.diameter, overlap_element=worst,
                            overlap_position=positions[worst])

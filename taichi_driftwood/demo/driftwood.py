@@ -157,6 +157,8 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
         "wall_s": time.perf_counter() - wall0, "wall_logs_run_s": wall_logs, "frames": len(frames),
         "gif": str(gif), "h5": str(result.path), "logs_in_water": int(state["released"].sum()) if state else 0,
         "caught_by_length": capture_by_length(monitor.length, tracker.caught_by, tracker.released),
+        "peak_load_kN": dict(zip(tracker.labels, (np.linalg.norm(np.asarray(monitor.history.catcher_force), axis=-1)
+                                                   .max(axis=0) / 1000).tolist())) if monitor.history.catcher_force else {},
     }
     return summary
 
@@ -181,6 +183,8 @@ def print_summary(summary: dict) -> None:
     for label, count in summary["caught"].items():
         print(f"  caught at {label}: {count}")
     print(f"  accumulation ratio: {summary['accumulation_ratio']:.2f}")
+    print("  peak load of the logs (1 s samples): " + ", ".join(f"{label} {kN:.1f} kN"
+                                                             for label, kN in summary["peak_load_kN"].items()))
     print("  caught by length: " + ", ".join(f"{length:g} m {caught}/{released}"
                                             for length, (caught, released) in summary["caught_by_length"].items()))
     print(f"  dam-up upstream of the piers: max {summary['dam_up_max_cm']:.1f} cm, width-averaged "

@@ -41,6 +41,9 @@ class LogWriter:
             "lost_elements": _growing(g, "lost_elements", (), np.int64, "1", "elements beyond a bank (0: none escaped)"),
             "past_end_elements": _growing(g, "past_end_elements", (), np.int64, "1",
                                           "elements beyond the inlet or outlet section (logs that left the reach)"),
+            "catcher_force": _growing(g, "catcher_force", (len(catcher_labels), 2), np.float64, "N",
+                                      "force of the logs on each catcher (x, y) in the row's last DEM step: the "
+                                      "Eq. 4 contact forces, instantaneous"),
         }
         self.time = _growing(g, "time", (), np.float64, "s", "simulated time of each row")
         result.file.flush()
@@ -53,7 +56,7 @@ class LogWriter:
                   "caught_per_catcher": h.caught_per_catcher[-1], "accumulation_ratio": h.ratio[-1],
                   "contacts": h.contacts[-1], "max_overlap": h.max_overlap[-1],
                   "dem_substeps": self.monitor.coupling.substeps_last, "lost_elements": h.lost_elements[-1],
-                  "past_end_elements": h.past_end_elements[-1]}
+                  "past_end_elements": h.past_end_elements[-1], "catcher_force": h.catcher_force[-1]}
         for name, ds in self.rows.items():
             _append(ds, values[name])
         _append(self.time, sim.clock.time)

@@ -41,6 +41,7 @@ def test_quick_demo_writes_every_output(scene, in_process, tmp_path, capsys):
         summary = demo_in_a_subprocess(*args)
         assert "[Taichi]" not in summary
     assert "accumulation ratio" in summary and "dam-up" in summary and "caught at pier 4" in summary
+    assert re.search(r"peak load of the logs \(1 s samples\): pier 1 [\d.]+ kN, .*pier 4 [\d.]+ kN", summary)
     assert re.search(r"caught by length: 8 m \d+/\d+, 10 m \d+/\d+, 12 m \d+/\d+", summary)
     # quick: release at 60 s, 45 s of logs, a frame every 1 s from t = 0 -> 106 frames
     with Image.open(tmp_path / f"{scene}.gif") as gif:
@@ -56,6 +57,8 @@ def test_quick_demo_writes_every_output(scene, in_process, tmp_path, capsys):
         x = logs["centroid"][-1, :, 0]
         assert np.median(x - logs["centroid"][60, :, 0]) > 20.0  # after the release the logs have drifted
         assert logs["accumulation_ratio"][-1] > 0  # and reached the bridge: some are caught
+        assert logs["catcher_force"].shape == (106, logs.attrs["catchers"].shape[0], 2)
+        assert np.abs(logs["catcher_force"][-1, :4]).max() > 0   # the caught logs press on the piers
         balance = f["diagnostics/volume_balance_error"][:]
         volume = f["diagnostics/volume"][:]
         assert np.abs(balance).max() < 1e-9 * volume.max()  # volume conserved to round-off (f64)
