@@ -2,14 +2,22 @@
 span), run member by member in a process pool on this machine or on a Dask cluster.
 
 A member is a scene dict (the shipped scene with its log length and release seed replaced); each
-worker process initialises Taichi once and runs members headless, returning the accumulation.
+worker process of the local pool initialises Taichi once and runs members headless, returning the
+accumulation. On Dask a worker runs several tasks at once in one process (one per thread), and
+Taichi holds one runtime per process, so each member there runs in a fresh Python process of its
+own (:func:`run_member_in_own_process`).
 """
 
 from __future__ import annotations
 
 import json
+import multiprocessing
+import subprocess
+import sys
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -50,7 +58,7 @@ def run_member(member: Member, arch: str = "cpu", threads: int = 1) -> dict:
     """Run one member headless (in a worker process) and return its accumulation."""
     from . import runtime
     if runtime.active() is None:  # a pool worker: once per process; in-process callers keep theirs
-        runtime.init(arch, "f64", threads)
+        runtime.init(arch, "f64", threads, quiet=True)
     from .build import build_simulation
     from .config import Scene
     start = time.perf_counter()
@@ -63,6 +71,28 @@ def run_member(member: Member, arch: str = "cpu", threads: int = 1) -> dict:
             "lost_elements_max": max(monitor.history.lost_elements)}
 
 
+def run_member_in_own_process(member: Member, arch: str = "cpu", threads: int = 1) -> dict:
+    """:func:`run_member` in a new Python process: one Taichi runtime per process, whatever runs
+    beside it in the caller's (a Dask worker's other threads). A subprocess, not a multiprocessing
+    child: Dask's worker processes are daemons, which may not have children of their own."""
+    with tempfile.TemporaryDirectory() as tmp:
+        spec, out = Path(tmp) / "member.json", Path(tmp) / "result.json"
+        spec.write_text(json.dumps({"member": asdict(member), "arch": arch, "threads": threads}))
+        done = subprocess.run([sys.executable, "-c", "from taichi_driftwood.sweep import _member_main; _member_main()",
+                               str(spec), str(out)], capture_output=True, text=True)
+        if done.returncode != 0:
+            raise RuntimeError(f"sweep member length {member.length:g} m, seed {member.seed}: "
+                               f"{(done.stderr.strip().splitlines() or ['exit code %d' % done.returncode])[-1]}")
+        return json.loads(out.read_text())
+
+
+def _member_main() -> None:
+    """The child of :func:`run_member_in_own_process`: argv = (member spec json, result json)."""
+    spec = json.loads(Path(sys.argv[1]).read_text())
+    result = run_member(Member(**spec["member"]), spec["arch"], spec["threads"])
+    Path(sys.argv[2]).write_text(json.dumps(result))
+
+
 def run_all(items: list[Member], workers: int = 2, scheduler: str | None = None, arch: str = "cpu") -> list[dict]:
     """Run every member: a local process pool, or a Dask cluster at ``scheduler`` (tcp://host:port)."""
     if scheduler:
@@ -71,10 +101,11 @@ def run_all(items: list[Member], workers: int = 2, scheduler: str | None = None,
         except ImportError:
             raise RuntimeError("sweep --scheduler needs dask: pip install 'taichi_driftwood[dask]'") from None
         with Client(scheduler) as client:
-            futures = client.map(run_member, items, arch=arch, pure=False)
+            futures = client.map(run_member_in_own_process, items, arch=arch, pure=False)
             return client.gather(futures)
     threads = 1 if workers > 1 else None
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    # spawned, not forked: a fork of a process whose Taichi runtime (or any thread pool) is running can hang
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
         return list(pool.map(run_member, items, [arch] * len(items), [threads] * len(items)))
 
 
