@@ -7,10 +7,13 @@
   check SCENE           validate a scene only (every key, before anything is compiled)
   --version             print the package's and Taichi's versions
 
-SCENE is a TOML file or the name of a scene shipped in taichi_driftwood/scenes/. Exit codes: 0 done;
-2 bad input (the one-line message names the key, the value and what is allowed); 3 the run was stopped
-by a guard (output written before is kept); 130 interrupted (Ctrl-C: the step in progress finishes
-and a checkpoint is written; a second Ctrl-C stops at once, without one).
+SCENE is a TOML file or the name of a scene shipped in taichi_driftwood/scenes/. Exit codes
+(build.EXIT_CODES): 0 done; 1 an unexpected error (one line; the traceback is in DIR/taichi_driftwood.log,
+or a temporary file it names); 2 bad input (the one-line message names the key, the value and what is
+allowed; also a result another run is writing, docs/output.md); 3 the run was stopped by a guard
+(output written before is kept); 4 a write failed (a full disk: the run stops, what was written before
+stays readable); 130 interrupted (Ctrl-C or SIGTERM: the step in progress finishes and a checkpoint is
+written; a second one stops at once, without one). Nothing a command does ends in a Python traceback.
 
 A command is a pair (add its arguments, run it) in COMMANDS: new ones (sweep, bench) plug in there.
 """
@@ -25,8 +28,6 @@ import time
 from importlib import metadata
 
 from . import __version__
-
-EXIT_OK, EXIT_BAD_INPUT = 0, 2  # a run's own status: build.EXIT_CODES
 
 
 class UserError(Exception):
@@ -73,19 +74,20 @@ def _add_run_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_check(args) -> int:
+    from .build import EXIT_CODES
     scene, site = _load_scene(args)
     grid = site.grid
     logs = f", {scene.logs.count} logs" if scene.has_logs else ", no logs"
     print(f"{scene.name}: valid ({grid.ni} x {grid.nj} cells, {len(scene.pier)} piers, "
           f"{len(scene.forest)} forest patches{logs}, {scene.run.duration:g} s)")
-    return EXIT_OK
+    return EXIT_CODES["finished"]
 
 
 def _check_restart(args, scene, path) -> None:
     """Before anything is compiled: the checkpoint reads, is of this scene, and leaves time to run."""
     from .checkpoint import CheckpointError, check_same_scene, read_checkpoint
     try:
-        _, attrs = read_checkpoint(args.restart, state=False)
+        _, attrs = read_checkpoint(args.restart)  # whole: every checksum checked
         check_same_scene(scene, attrs["scene"], args.restart)
     except CheckpointError as err:
         raise UserError(str(err)) from None
@@ -98,16 +100,26 @@ def _check_restart(args, scene, path) -> None:
 
 def cmd_run(args) -> int:
     scene, site = _load_scene(args)
-    from .output.hdf5 import OutputError, check_writable, result_path
+    from .output.hdf5 import OutputError, check_writable, make_folder, result_path
+    from .output.lock import ResultLock
     path = result_path(args.out, scene.name)
-    if args.restart:
-        _check_restart(args, scene, path)
-    else:
-        try:
-            check_writable(path, args.overwrite)
-        except OutputError as err:
-            raise UserError(str(err)) from None
+    try:
+        make_folder(path.parent)
+        lock = ResultLock(path)  # before anything in the folder is touched
+    except OutputError as err:
+        raise UserError(str(err)) from None
+    with lock:
+        if args.restart:
+            _check_restart(args, scene, path)
+        else:
+            try:
+                check_writable(path, args.overwrite)
+            except OutputError as err:
+                raise UserError(str(err)) from None
+        return _run(args, scene, site, path)
 
+
+def _run(args, scene, site, path) -> int:
     from . import runtime
     runtime.init(scene.runtime.arch, scene.runtime.precision, scene.runtime.threads, quiet=True)
     print(runtime.describe(), file=sys.stderr)
@@ -184,7 +196,19 @@ def main(argv: list[str] | None = None) -> int:
         return COMMANDS[args.command][1](args)
     except UserError as err:
         print(f"error: {err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return _exit_code("bad_input")
+    except KeyboardInterrupt:  # outside the run (loading, compiling): nothing was written yet
+        print("interrupted before the run started or after it ended", file=sys.stderr)
+        return _exit_code("interrupted")
+    except Exception as err:  # noqa: BLE001 -- the rule: no traceback on the terminal, ever
+        from .error_log import report_unexpected
+        print(f"error: {report_unexpected(err, getattr(args, 'out', None))}", file=sys.stderr)
+        return _exit_code("internal")
+
+
+def _exit_code(status: str) -> int:
+    from .build import EXIT_CODES
+    return EXIT_CODES[status]
 
 
 if __name__ == "__main__":

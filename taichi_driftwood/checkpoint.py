@@ -8,8 +8,14 @@ counts of the result file, which a restart cuts back to), the validated scene an
 settings. It is written to ``<path>.tmp`` and renamed over the previous one: a machine that dies
 while writing leaves the last complete checkpoint in place. Files open with h5py like the results:
 nested dicts are groups, arrays datasets, scalars attributes.
+
+Damage is refused, never read: the file's metadata (groups, attributes: the scalars of the state) is
+checksummed by HDF5 itself (the latest file format, ``libver="latest"``), and every dataset carries the
+SHA-256 of its bytes (attribute ``sha256``), checked as it is read. This is the file layer's business
+alone: it holds for whatever the state dicts contain.
 """
 
+import hashlib
 import os
 from pathlib import Path
 
@@ -18,8 +24,9 @@ import numpy as np
 
 from . import __version__
 
-CHECKPOINT_VERSION = 5  # the layout of LogSystem's state changed at 2, 3, 4 and 5 (CHANGELOG.md)
+CHECKPOINT_VERSION = 6  # LogSystem's state changed at 2, 3, 4 and 5; checksums came at 6 (CHANGELOG.md)
 LIST_MARK = "python_list"   # attribute of a dataset that was a list
+DIGEST = "sha256"           # attribute of every dataset: the hex SHA-256 of its bytes as written
 
 
 class CheckpointError(ValueError):
@@ -35,22 +42,27 @@ def save_checkpoint(sim, path: str | Path) -> Path:
     from .runtime import active
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
-    with h5py.File(tmp, "w") as f:
-        f.attrs["checkpoint_version"] = CHECKPOINT_VERSION
-        f.attrs["package_version"] = __version__
-        f.attrs["time"] = sim.clock.time
-        f.attrs["iteration"] = sim.clock.iteration
-        f.attrs["scene"] = sim.scene.to_toml_text() if sim.scene is not None else ""
-        for key, value in (active() or {}).items():
-            f.attrs[f"runtime_{key}"] = "" if value is None else value
-        _write_tree(f.create_group("state"), sim.state_dict())
+    try:
+        with h5py.File(tmp, "w", libver="latest") as f:  # the latest format checksums the metadata
+            f.attrs["checkpoint_version"] = CHECKPOINT_VERSION
+            f.attrs["package_version"] = __version__
+            f.attrs["time"] = sim.clock.time
+            f.attrs["iteration"] = sim.clock.iteration
+            f.attrs["scene"] = sim.scene.to_toml_text() if sim.scene is not None else ""
+            for key, value in (active() or {}).items():
+                f.attrs[f"runtime_{key}"] = "" if value is None else value
+            _write_tree(f.create_group("state"), sim.state_dict())
+    except BaseException:
+        tmp.unlink(missing_ok=True)  # a failed write (a full disk) leaves the last checkpoint alone
+        raise
     os.replace(tmp, path)
     return path
 
 
 def read_checkpoint(path: str | Path, state: bool = True) -> tuple[dict | None, dict]:
-    """(state, attributes) of a checkpoint file; refuses a file of another checkpoint version.
-    ``state=False`` reads the attributes only (state None): the cheap check before a restart."""
+    """(state, attributes) of a checkpoint file; refuses a file of another checkpoint version, and a
+    damaged one (a metadata or dataset checksum that does not match). ``state=False`` reads the
+    attributes only (state None)."""
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"checkpoint {str(path)!r}: no such file")
@@ -59,12 +71,16 @@ def read_checkpoint(path: str | Path, state: bool = True) -> tuple[dict | None, 
     except OSError as err:
         raise CheckpointError(f"checkpoint {str(path)!r}: not a readable HDF5 file ({err})") from None
     with f:
-        version = f.attrs.get("checkpoint_version")
-        if version != CHECKPOINT_VERSION:
-            raise CheckpointError(f"checkpoint {str(path)!r} has checkpoint version {version}; this taichi_driftwood "
-                                  f"{__version__} reads version {CHECKPOINT_VERSION}")
-        attrs = {k: _python(v) for k, v in f.attrs.items()}
-        return (_read_tree(f["state"]) if state else None), attrs
+        try:
+            version = f.attrs.get("checkpoint_version")
+            if version != CHECKPOINT_VERSION:
+                raise CheckpointError(f"checkpoint {str(path)!r} has checkpoint version {version}; this "
+                                      f"taichi_driftwood {__version__} reads version {CHECKPOINT_VERSION}")
+            attrs = {k: _python(v) for k, v in f.attrs.items()}
+            return (_read_tree(f["state"]) if state else None), attrs
+        except (OSError, KeyError, RuntimeError) as err:  # HDF5's own checksums, and ours (_read_tree)
+            raise CheckpointError(f"checkpoint {str(path)!r} is damaged ({_one_line(err)}); it cannot be used: "
+                                  f"restart from an intact copy or run again") from None
 
 
 def restore_checkpoint(sim, path: str | Path) -> dict:
@@ -130,14 +146,19 @@ def _write_tree(group, tree: dict) -> None:
         if isinstance(value, dict):
             _write_tree(group.create_group(key), value)
         elif isinstance(value, np.ndarray):
-            group.create_dataset(key, data=value)
+            _write_dataset(group, key, value)
         elif isinstance(value, (list, tuple)):
-            ds = group.create_dataset(key, data=np.asarray(value))
-            ds.attrs[LIST_MARK] = True
+            _write_dataset(group, key, np.asarray(value)).attrs[LIST_MARK] = True
         elif value is None:
             group.attrs[key] = h5py.Empty("f8")
         else:
             group.attrs[key] = value
+
+
+def _write_dataset(group, key: str, value: np.ndarray):
+    ds = group.create_dataset(key, data=value)
+    ds.attrs[DIGEST] = _digest(ds[()])  # of the bytes as stored (h5py may have converted the type)
+    return ds
 
 
 def _read_tree(group) -> dict:
@@ -147,8 +168,18 @@ def _read_tree(group) -> dict:
             tree[key] = _read_tree(item)
         else:
             array = item[()]
+            if _digest(array) != _python(item.attrs.get(DIGEST)):
+                raise OSError(f"dataset {item.name!r} fails its {DIGEST} checksum")
             tree[key] = list(array) if item.attrs.get(LIST_MARK, False) else np.asarray(array)
     return tree
+
+
+def _digest(array) -> str:
+    return hashlib.sha256(np.ascontiguousarray(array).tobytes()).hexdigest()
+
+
+def _one_line(err) -> str:
+    return " ".join(str(err).split())
 
 
 def _python(value):

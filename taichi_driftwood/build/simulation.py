@@ -9,7 +9,9 @@ logs and coupling (when the scene has logs) -> Simulation. Output writers are ad
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from ..guards import LogGuard
@@ -82,18 +84,25 @@ def add_output(sim: Simulation, out_dir: str | Path, *, overwrite: bool = False,
     return result
 
 
-EXIT_CODES = {"finished": 0, "aborted": 3, "interrupted": 130}  # a run's status -> exit code (bad input: 2)
+# A run's status -> the exit code of the CLI and the demo; "bad_input" (a one-line refusal before anything
+# runs) and "internal" (an unexpected error: one line, the traceback in a log file) are theirs.
+EXIT_CODES = {"finished": 0, "internal": 1, "bad_input": 2, "aborted": 3, "failed": 4, "interrupted": 130}
 
 
 def run_scene(sim: Simulation, result, until: float, on_interrupt=None) -> str:
     """Run ``sim`` to ``until`` and close ``result`` with the run's status, which is returned:
-    'finished'; 'aborted' (a guard stopped the run: its one-line message is printed on stderr, the
-    output written before is kept); or 'interrupted' (Ctrl-C). A first Ctrl-C lets the step in progress
-    finish and then calls ``on_interrupt(sim, True)`` (the CLI writes a checkpoint there); a second
-    stops at once, ``on_interrupt(sim, False)``. The CLI and the demo both run through here."""
-    status = "finished"
+    'finished' (only once every row is written and the file closed); 'aborted' (a guard stopped the
+    run: its one-line message is printed on stderr, the output written before is kept); 'failed' (a
+    write failed, an OSError such as a full disk: one line on stderr, the run stops, what was flushed
+    before stays readable); or 'interrupted' (Ctrl-C or SIGTERM). A first Ctrl-C or SIGTERM lets the
+    step in progress finish and then calls ``on_interrupt(sim, True)`` (the CLI writes a checkpoint
+    there); a second stops at once, ``on_interrupt(sim, False)``. Any other exception closes the
+    result as 'failed' and goes on up. The CLI and the demo both run through here."""
+    status = "failed"
+    previous_term = _term_as_interrupt()
     try:
         sim.run(until=until)
+        status = "finished"
     except SimulationAborted as err:
         status = "aborted"
         print(f"error: {err}", file=sys.stderr)
@@ -105,6 +114,44 @@ def run_scene(sim: Simulation, result, until: float, on_interrupt=None) -> str:
         status = "interrupted"
         if on_interrupt is not None:
             on_interrupt(sim, False)
+    except OSError as err:
+        print(f"error: {write_failure(err, sim)}", file=sys.stderr)
     finally:
-        result.close(status)
+        if previous_term is not None:
+            signal.signal(signal.SIGTERM, previous_term)
+        status = _close(result, status, sim)
     return status
+
+
+def write_failure(err: OSError, sim) -> str:
+    """One line for a write that failed mid-run."""
+    where = f" ({err.filename})" if getattr(err, "filename", None) else ""
+    return (f"writing the output failed at t = {sim.clock.time:.6g} s: {' '.join(str(err.strerror or err).split())}"
+            f"{where}; the run stopped, and what was written before stays readable")
+
+
+def _close(result, status: str, sim) -> str:
+    """Close ``result`` with ``status``; a close that fails makes a finished run 'failed' (one line)."""
+    try:
+        result.close(status)
+    except OSError as err:
+        if status == "finished":
+            print(f"error: {write_failure(err, sim)}", file=sys.stderr)
+            return "failed"
+    return status
+
+
+def _term_as_interrupt():
+    """SIGTERM (a scheduler's or ``kill``'s stop) handled as Ctrl-C for the run: it goes to the SIGINT
+    handler in force (the Simulation's during a run). Returns the handler to put back (None off the
+    main thread, where signals cannot be caught)."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def on_sigterm(signum, frame):
+        handler = signal.getsignal(signal.SIGINT)
+        if callable(handler):
+            handler(signal.SIGINT, frame)
+        else:
+            raise KeyboardInterrupt
+    return signal.signal(signal.SIGTERM, on_sigterm)

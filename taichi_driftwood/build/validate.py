@@ -7,6 +7,7 @@ normal depth needs one), checked while the :class:`~taichi_driftwood.site.Site` 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -15,6 +16,8 @@ from ..grid import channel_crossing, distance_to_polyline
 from ..kinds import SIDES
 from ..logs.params import DemParams
 from ..logs.timestep import STACK_CONTACTS, stable_dt
+from ..output.hdf5 import MAX_DIAGNOSTICS_ROWS, MAX_SNAPSHOTS
+from ..simulation import SCHEDULE_TOLERANCE
 from ..site import ReleaseError, Site, ground, place_patch, place_pier, random_cluster, read_cell_array, \
     tree_density_cell
 from .params import dem_params, log_shapes
@@ -24,6 +27,7 @@ RELEASE_PACKING_LIMIT = 0.3  # largest fraction of the release region the logs' 
 
 def validate(scene) -> Site:
     """The scene's Site, laid out and checked; a scene that breaks a rule raises SceneError (one line)."""
+    _check_output_rows(scene)
     grid, z_bed, manning = ground(scene)
     _check_channel(scene, grid)
     _check_boundaries(scene)
@@ -32,6 +36,27 @@ def validate(scene) -> Site:
     forest = _placed_forest(scene, grid)
     release = _checked_logs(scene, grid, z_bed) if scene.has_logs else None  # logs.count = 0: no logs
     return Site(grid, z_bed, manning, piers, forest, release)
+
+
+def _check_output_rows(scene) -> None:
+    """A bounded number of snapshots and diagnostics rows (each schedule also shortens the steps to land
+    on its times, so a tiny interval is also a run of as many steps)."""
+    duration = scene.run.duration
+    for key, limit in (("snapshot_interval", MAX_SNAPSHOTS), ("diagnostics_interval", MAX_DIAGNOSTICS_ROWS)):
+        interval = getattr(scene.output, key)
+        multiples = math.floor(duration / interval + SCHEDULE_TOLERANCE)
+        rows = multiples + 1 + (duration - multiples * interval > SCHEDULE_TOLERANCE * interval)  # + the final state
+        if rows > limit:
+            least = _round_up(duration / (limit - 2))
+            what = "snapshots" if key == "snapshot_interval" else "diagnostics rows"
+            raise SceneError(f"output.{key}", interval, f"{rows} {what} over run.duration = {duration:g} s; allowed "
+                                                        f"at most {limit}: {key} >= {least:g} s")
+
+
+def _round_up(x: float, digits: int = 4) -> float:
+    """``x`` rounded up to ``digits`` significant digits (a bound that stays a bound once printed)."""
+    scale = 10.0 ** (digits - 1 - math.floor(math.log10(x)))
+    return math.ceil(x * scale) / scale
 
 
 def _check_channel(scene, grid) -> None:

@@ -193,20 +193,38 @@ def main(argv: list[str] | None = None) -> int:
     hide_taichi_banner()  # before Taichi is imported, here and in the second process
     from ..build import EXIT_CODES, validate
     from ..config import SceneError
-    from ..output.hdf5 import check_writable, result_path
+    from ..output.hdf5 import check_writable, make_folder, result_path
+    from ..output.lock import ResultLock
     out = Path(args.out or f"out/{args.scene}")
     try:
         scene = build(args.scene, quick=args.quick, paper=args.paper, duration=args.duration, seed=args.seed,
                       arch=args.arch, threads=args.threads)
         site = validate(scene)
-        check_writable(result_path(out, scene.name), overwrite=True)  # an OutputError is a ValueError
-    except (SceneError, ValueError) as err:
+        make_folder(out)
+        lock = ResultLock(result_path(out, scene.name))  # one writer; before anything in ``out`` is touched
+        check_writable(result_path(out, scene.name), overwrite=True)
+    except (SceneError, ValueError) as err:  # an OutputError is a ValueError
         print(f"error: {err}", file=sys.stderr)
-        return 2
-    from .. import runtime
-    runtime.init(scene.runtime.arch, scene.runtime.precision, scene.runtime.threads, quiet=True)
-    print(runtime.describe(), file=sys.stderr)
-    summary = run_demo(scene, out, site=site, progress=not args.quiet,
-                       frame_interval=QUICK["frame_interval"] if args.quick else FRAME_INTERVAL)
+        return EXIT_CODES["bad_input"]
+    except Exception as err:  # noqa: BLE001 -- no traceback on the terminal, ever (error_log.py)
+        return _unexpected(err, out, EXIT_CODES)
+    with lock:
+        try:
+            from .. import runtime
+            runtime.init(scene.runtime.arch, scene.runtime.precision, scene.runtime.threads, quiet=True)
+            print(runtime.describe(), file=sys.stderr)
+            summary = run_demo(scene, out, site=site, progress=not args.quiet,
+                               frame_interval=QUICK["frame_interval"] if args.quick else FRAME_INTERVAL)
+        except KeyboardInterrupt:  # outside the run (compiling, the figures): what was written stays
+            print("interrupted before the run started or after it ended", file=sys.stderr)
+            return EXIT_CODES["interrupted"]
+        except Exception as err:  # noqa: BLE001
+            return _unexpected(err, out, EXIT_CODES)
     print_summary(summary)
     return EXIT_CODES[summary["status"]]
+
+
+def _unexpected(err: Exception, out: Path, exit_codes: dict) -> int:
+    from ..error_log import report_unexpected
+    print(f"error: {report_unexpected(err, out)}", file=sys.stderr)
+    return exit_codes["internal"]

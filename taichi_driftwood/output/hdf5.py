@@ -4,11 +4,14 @@ Crash safety: every dataset that grows is chunked and resizable; a snapshot is w
 and ``/snapshots/time`` is extended last, then the file is flushed. A run killed at any moment (even
 SIGKILL) leaves a file that opens and holds every snapshot flushed before the kill; the number of
 complete snapshots is ``len(/snapshots/time)`` (a field may hold one more, unfinished, row).
-``/run_status`` tells a finished run from one still running, killed or stopped by a guard.
+``/run_status`` tells a finished run from one still running, killed, stopped by a guard, interrupted
+or stopped by an error (a write that failed: a full disk); it reads "finished" only once every row of
+the run is written and flushed, and it is written last.
 """
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import os
 from pathlib import Path
@@ -19,13 +22,16 @@ import numpy as np
 from .. import __version__
 from ..kinds import SIDES
 from ..simulation import boundary_flux_totals
+from .xdmf import XdmfFile
 
 SCHEMA_VERSION = 1
 SNAPSHOT_FIELDS = ("h", "z_s", "u", "v")
 FIELD_UNITS = {"h": "m", "z_s": "m", "u": "m/s", "v": "m/s"}
 FIELD_MEANING = {"h": "water depth", "z_s": "water-surface elevation z_b + h", "u": "depth-averaged velocity, x",
                  "v": "depth-averaged velocity, y"}
-STATUS = {"running": 0, "finished": 1, "aborted": 2, "interrupted": 3}
+STATUS = {"running": 0, "finished": 1, "aborted": 2, "interrupted": 3, "failed": 4}
+MAX_SNAPSHOTS = 10_000  # snapshots one run may write (output.snapshot_interval; checked by build.validate)
+MAX_DIAGNOSTICS_ROWS = 1_000_000  # diagnostics rows one run may write (output.diagnostics_interval)
 DIAGNOSTICS = {  # name: (unit, meaning)
     "time": ("s", "simulated time"),
     "iteration": ("1", "time steps taken"),
@@ -54,10 +60,9 @@ def result_path(out_dir: str | Path, name: str) -> Path:
     return Path(out_dir) / f"{name}.h5"
 
 
-def check_writable(path: str | Path, overwrite: bool) -> None:
-    """Before anything runs: the result file ``path`` can be written (its folder is made if absent)."""
-    path = Path(path)
-    folder = path.parent
+def make_folder(folder: str | Path) -> None:
+    """The output folder exists (made if absent) and can be written, or OutputError (one line)."""
+    folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"output folder {str(folder)!r} exists and is not a folder")
     try:
@@ -66,6 +71,12 @@ def check_writable(path: str | Path, overwrite: bool) -> None:
         raise OutputError(f"output folder {str(folder)!r} cannot be made: {err.strerror or err}") from None
     if not os.access(folder, os.W_OK | os.X_OK):
         raise OutputError(f"output folder {str(folder)!r} is not writable")
+
+
+def check_writable(path: str | Path, overwrite: bool) -> None:
+    """Before anything runs: the result file ``path`` can be written (its folder is made if absent)."""
+    path = Path(path)
+    make_folder(path.parent)
     if path.exists() and not overwrite:
         raise ResultExists(f"output file {str(path)!r} exists; pass --overwrite (overwrite=True) to replace it")
 
@@ -105,6 +116,8 @@ class HDF5Result:
         self._volume0 = None
         self._closed_count = 0  # snapshot_count once closed
         self.xdmf_path = self.path.with_suffix(".xdmf") if xdmf else None
+        self._xdmf = None  # the XdmfFile, once the fields' precision is known
+        self.run_finished = False  # the last run reached its stop time and its final rows are written
         if resume:
             self._reopen(scene)
             return
@@ -144,7 +157,7 @@ class HDF5Result:
         status = f.create_dataset("run_status", data=np.array([STATUS["running"]], dtype=np.int8))
         status.attrs["meaning"] = ", ".join(f"{v} = {k}" for k, v in STATUS.items())
         f.flush()
-        self._write_xdmf()
+        self._open_xdmf()
 
     def _reopen(self, scene) -> None:
         open_result(self.path).close()  # exists, and of this schema version
@@ -155,6 +168,7 @@ class HDF5Result:
             raise ValueError(f"result file {str(self.path)!r} holds scene {name!r}, not {scene.name!r}")
         self.file["run_status"][0] = STATUS["running"]
         self.file.flush()
+        self._open_xdmf()
 
     # ---- checkpoint ---------------------------------------------------------------------------------
     def state_dict(self) -> dict:
@@ -176,7 +190,7 @@ class HDF5Result:
         volume0 = float(state["volume0"])
         self._volume0 = None if np.isnan(volume0) else volume0
         self.file.flush()
-        self._write_xdmf()
+        self._rewrite_xdmf()
 
     @property
     def snapshot_count(self) -> int:
@@ -192,7 +206,8 @@ class HDF5Result:
         _append(s["iteration"], sim.clock.iteration)
         _append(s["time"], sim.clock.time)  # last: it counts the complete snapshots
         self.file.flush()
-        self._write_xdmf()
+        if self._xdmf is not None:
+            self._xdmf.append(s["time"].shape[0] - 1, sim.clock.time)
 
     def write_diagnostics(self, sim) -> None:
         flow = sim.flow
@@ -217,21 +232,42 @@ class HDF5Result:
     def diagnostics_writer(self):
         return _Writer(self, self.write_diagnostics, "diagnostics")
 
-    def close(self, status: str = "finished") -> None:
+    def close(self, status: str | None = None) -> None:
+        """Mark the run's ``status`` and close the file (idempotent). ``None``: "finished" if the last run
+        writing it reached its stop time with every row written, else "failed". The XDMF is rewritten
+        first and the status written last, so a close that fails (an OSError: a full disk) leaves
+        "finished" unwritten; the file is closed in any case."""
         if self.file is None:
             return
-        self.file["run_status"][0] = STATUS[status]
-        self._closed_count = self.snapshot_count
-        self.file.close()
-        self.file = None
+        if status is None:
+            status = "finished" if self.run_finished else "failed"
+        try:
+            self._closed_count = self.snapshot_count
+            self._rewrite_xdmf()
+            self.file["run_status"][0] = STATUS[status]
+            self.file.flush()
+        except BaseException:
+            self._mark_failed()
+            raise
+        finally:
+            file, self.file = self.file, None
+            with contextlib.suppress(OSError):  # a file whose flush failed: what was flushed stays
+                file.close()
 
-    def _write_xdmf(self) -> None:
-        if self.xdmf_path is None:
-            return
-        from .xdmf import write_xdmf
-        if self.file is not None:
-            write_xdmf(self.xdmf_path, self.path.name, self.site.grid.shape, self.fields, self.snapshot_count,
-                       self.file["snapshots/time"][:], self.file[f"snapshots/{self.fields[0]}"].dtype.itemsize)
+    def _mark_failed(self) -> None:
+        """The status a close that failed leaves in the file, if it can still be written."""
+        with contextlib.suppress(OSError):
+            self.file["run_status"][0] = STATUS["failed"]
+
+    def _open_xdmf(self) -> None:
+        if self.xdmf_path is not None:
+            self._xdmf = XdmfFile(self.xdmf_path, self.path.name, self.site.grid.shape, self.fields,
+                                  self.file[f"snapshots/{self.fields[0]}"].dtype.itemsize)
+            self._rewrite_xdmf()
+
+    def _rewrite_xdmf(self) -> None:
+        if self._xdmf is not None:
+            self._xdmf.rewrite(self.file["snapshots/time"][:])
 
 
 class _Writer:
@@ -246,11 +282,13 @@ class _Writer:
         self._write(sim)
 
     def finalize(self, sim) -> None:
+        self.result.run_finished = False
         if self.result.file is None or not sim.finished:
-            return  # stopped early (a guard, Ctrl-C): the rows written so far are the result
+            return  # stopped early (a guard, Ctrl-C, an error): the rows written so far are the result
         times = self.result.file[f"{self.series}/time"]
         if times.shape[0] == 0 or times[-1] < sim.clock.time:
             self._write(sim)
+        self.result.run_finished = True
 
     def state_dict(self) -> dict:
         return self.result.state_dict()

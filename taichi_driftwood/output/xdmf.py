@@ -1,7 +1,14 @@
 """An XDMF 2 file beside the result so that ParaView (Xdmf reader) opens the flow fields on the
 curvilinear grid: a temporal collection of 2DSMesh grids sharing the node coordinates (x_node, y_node,
 z_node = bed at the nodes), with the snapshot fields as cell-centred attributes read by hyperslab from
-the HDF5 file. Rewritten (atomically) after every snapshot, so it always matches the snapshots written.
+the HDF5 file.
+
+Append-only, so that N snapshots cost O(N): each snapshot adds its grid before the file's fixed
+closing tags (:class:`XdmfFile.append`), and the file is a complete XDMF document after every
+snapshot. Snapshot k's hyperslab names the dataset as it was when k was written (k + 1 rows): the
+readers select the slab from the dataset's actual extent, which only grows during a run. When the
+result is closed the file is rewritten once, atomically, with every hyperslab naming the final size
+(:meth:`XdmfFile.rewrite`; also after a restart has cut the series back).
 """
 
 from __future__ import annotations
@@ -10,42 +17,63 @@ import os
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
+TAIL = "</Grid>\n</Domain>\n</Xdmf>\n"  # closes the collection: every append writes it again after its grid
 
-def _hdf(h5name: str, dataset: str, dims: str, precision: int, number: str = "Float") -> str:
-    return (f'<DataItem Dimensions="{dims}" NumberType="{number}" Precision="{precision}" Format="HDF">'
+
+def _hdf(h5name: str, dataset: str, dims: str, precision: int) -> str:
+    return (f'<DataItem Dimensions="{dims}" NumberType="Float" Precision="{precision}" Format="HDF">'
             f'{h5name}:{dataset}</DataItem>')
 
 
-def _slab(h5name: str, dataset: str, k: int, n: int, ni: int, nj: int, precision: int) -> str:
+def _slab(h5name: str, dataset: str, k: int, rows: int, ni: int, nj: int, precision: int) -> str:
     return (f'<DataItem ItemType="HyperSlab" Dimensions="{ni} {nj}" Type="HyperSlab">'
             f'<DataItem Dimensions="3 3" Format="XML">{k} 0 0 1 1 1 1 {ni} {nj}</DataItem>'
-            f'{_hdf(h5name, dataset, f"{n} {ni} {nj}", precision)}</DataItem>')
+            f'{_hdf(h5name, dataset, f"{rows} {ni} {nj}", precision)}</DataItem>')
 
 
-def xdmf_text(h5name: str, shape: tuple[int, int], fields, count: int, times, precision: int = 8) -> str:
+def head_text(h5name: str) -> str:
+    return "\n".join(['<?xml version="1.0" ?>', '<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>', '<Xdmf Version="2.0">',
+                      "<Domain>", f'<Grid Name="flow" GridType="Collection" CollectionType="Temporal">'
+                                  f'<Information Name="source" Value={quoteattr(h5name)}/>', ""])
+
+
+def snapshot_text(h5name: str, shape: tuple[int, int], fields, k: int, rows: int, time: float,
+                  precision: int = 8) -> str:
+    """The grid of snapshot ``k`` at ``time``, its fields read from datasets of ``rows`` rows."""
     ni, nj = shape
     nodes = f"{ni + 1} {nj + 1}"
-    name = quoteattr(h5name)
-    lines = ['<?xml version="1.0" ?>', '<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>', '<Xdmf Version="2.0">', "<Domain>",
-             f'<Grid Name="flow" GridType="Collection" CollectionType="Temporal"><Information Name="source" Value={name}/>']
-    for k in range(count):
-        lines.append(f'<Grid Name="snapshot_{k}" GridType="Uniform"><Time Value="{float(times[k])!r}"/>')
-        lines.append(f'<Topology TopologyType="2DSMesh" Dimensions="{nodes}"/>')
-        lines.append('<Geometry GeometryType="X_Y_Z">' + "".join(
-            _hdf(h5name, f"/grid/{c}_node", nodes, 8) for c in "xyz") + "</Geometry>")
-        lines.append(f'<Attribute Name="z_bed" AttributeType="Scalar" Center="Cell">'
-                     f'{_hdf(h5name, "/grid/z_bed", f"{ni} {nj}", 8)}</Attribute>')
-        for field in fields:
-            lines.append(f'<Attribute Name="{field}" AttributeType="Scalar" Center="Cell">'
-                         f'{_slab(h5name, f"/snapshots/{field}", k, count, ni, nj, precision)}</Attribute>')
-        lines.append("</Grid>")
-    lines += ["</Grid>", "</Domain>", "</Xdmf>", ""]
-    return "\n".join(lines)
+    lines = [f'<Grid Name="snapshot_{k}" GridType="Uniform"><Time Value="{float(time)!r}"/>',
+             f'<Topology TopologyType="2DSMesh" Dimensions="{nodes}"/>',
+             '<Geometry GeometryType="X_Y_Z">' + "".join(_hdf(h5name, f"/grid/{c}_node", nodes, 8) for c in "xyz")
+             + "</Geometry>",
+             f'<Attribute Name="z_bed" AttributeType="Scalar" Center="Cell">'
+             f'{_hdf(h5name, "/grid/z_bed", f"{ni} {nj}", 8)}</Attribute>']
+    for field in fields:
+        lines.append(f'<Attribute Name="{field}" AttributeType="Scalar" Center="Cell">'
+                     f'{_slab(h5name, f"/snapshots/{field}", k, rows, ni, nj, precision)}</Attribute>')
+    lines.append("</Grid>")
+    return "\n".join(lines) + "\n"
 
 
-def write_xdmf(path: str | Path, h5name: str, shape, fields, count: int, times, precision: int = 8) -> None:
-    """Write the XDMF for ``count`` snapshots of ``fields`` in ``h5name`` (a name relative to ``path``)."""
-    path = Path(path)
-    tmp = path.with_suffix(".xdmf.tmp")
-    tmp.write_text(xdmf_text(h5name, shape, fields, count, times, precision), encoding="utf-8")
-    os.replace(tmp, path)
+class XdmfFile:
+    """The XDMF at ``path`` describing the snapshots of ``h5name`` (a name relative to ``path``)."""
+
+    def __init__(self, path: str | Path, h5name: str, shape, fields, precision: int = 8):
+        self.path, self.h5name, self.shape, self.fields, self.precision = Path(path), h5name, shape, fields, precision
+
+    def rewrite(self, times) -> None:
+        """The whole file for the snapshots at ``times`` (every hyperslab naming len(times) rows), written
+        to a temporary file renamed over the last."""
+        n = len(times)
+        text = head_text(self.h5name) + "".join(
+            snapshot_text(self.h5name, self.shape, self.fields, k, n, t, self.precision) for k, t in enumerate(times))
+        tmp = self.path.with_suffix(".xdmf.tmp")
+        tmp.write_text(text + TAIL, encoding="utf-8")
+        os.replace(tmp, self.path)
+
+    def append(self, k: int, time: float) -> None:
+        """Snapshot ``k`` (the datasets now hold k + 1 rows), written over the closing tags, which follow it."""
+        grid = snapshot_text(self.h5name, self.shape, self.fields, k, k + 1, time, self.precision)
+        with open(self.path, "r+b") as f:
+            f.seek(-len(TAIL), os.SEEK_END)
+            f.write((grid + TAIL).encode("utf-8"))
