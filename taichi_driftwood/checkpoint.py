@@ -9,10 +9,11 @@ settings. It is written to ``<path>.tmp`` and renamed over the previous one: a m
 while writing leaves the last complete checkpoint in place. Files open with h5py like the results:
 nested dicts are groups, arrays datasets, scalars attributes.
 
-Damage is refused, never read: the file's metadata (groups, attributes: the scalars of the state) is
-checksummed by HDF5 itself (the latest file format, ``libver="latest"``), and every dataset carries the
-SHA-256 of its bytes (attribute ``sha256``), checked as it is read. This is the file layer's business
-alone: it holds for whatever the state dicts contain.
+Damage is refused, never read: every dataset carries the SHA-256 of its bytes (attribute ``sha256``),
+the file the SHA-256 of all its attributes (``attributes_sha256``: the scalars of the state, the scene,
+the runtime settings), both checked as the file is read; the file's structure is checksummed by HDF5
+itself (the latest file format, ``libver="latest"``). This is the file layer's business alone: it
+holds for whatever the state dicts contain.
 """
 
 import hashlib
@@ -27,6 +28,7 @@ from . import __version__
 CHECKPOINT_VERSION = 6  # LogSystem's state changed at 2, 3, 4 and 5; checksums came at 6 (CHANGELOG.md)
 LIST_MARK = "python_list"   # attribute of a dataset that was a list
 DIGEST = "sha256"           # attribute of every dataset: the hex SHA-256 of its bytes as written
+ATTRIBUTES_DIGEST = "attributes_sha256"  # file attribute: the SHA-256 of every other attribute in the file
 
 
 class CheckpointError(ValueError):
@@ -52,6 +54,7 @@ def save_checkpoint(sim, path: str | Path) -> Path:
             for key, value in (active() or {}).items():
                 f.attrs[f"runtime_{key}"] = "" if value is None else value
             _write_tree(f.create_group("state"), sim.state_dict())
+            f.attrs[ATTRIBUTES_DIGEST] = _attributes_digest(f)  # of the attributes as a reader reads them
     except BaseException:
         tmp.unlink(missing_ok=True)  # a failed write (a full disk) leaves the last checkpoint alone
         raise
@@ -76,9 +79,13 @@ def read_checkpoint(path: str | Path, state: bool = True) -> tuple[dict | None, 
             if version != CHECKPOINT_VERSION:
                 raise CheckpointError(f"checkpoint {str(path)!r} has checkpoint version {version}; this "
                                       f"taichi_driftwood {__version__} reads version {CHECKPOINT_VERSION}")
-            attrs = {k: _python(v) for k, v in f.attrs.items()}
+            if _python(f.attrs.get(ATTRIBUTES_DIGEST)) != _attributes_digest(f):
+                raise OSError(f"its attributes fail their {DIGEST} checksum")
+            attrs = {k: _python(v) for k, v in f.attrs.items() if k != ATTRIBUTES_DIGEST}
             return (_read_tree(f["state"]) if state else None), attrs
-        except (OSError, KeyError, RuntimeError) as err:  # HDF5's own checksums, and ours (_read_tree)
+        except CheckpointError:
+            raise
+        except Exception as err:  # noqa: BLE001 -- HDF5's own checksums, ours, and what a damaged file makes of h5py
             raise CheckpointError(f"checkpoint {str(path)!r} is damaged ({_one_line(err)}); it cannot be used: "
                                   f"restart from an intact copy or run again") from None
 
@@ -172,6 +179,19 @@ def _read_tree(group) -> dict:
                 raise OSError(f"dataset {item.name!r} fails its {DIGEST} checksum")
             tree[key] = list(array) if item.attrs.get(LIST_MARK, False) else np.asarray(array)
     return tree
+
+
+def _attributes_digest(f) -> str:
+    """SHA-256 over every attribute of every object in the file, by object name and key (but this one)."""
+    h = hashlib.sha256()
+    objects = {"/": f}
+    f.visititems(lambda name, obj: objects.__setitem__(name, obj))
+    for name in sorted(objects):
+        for key in sorted(objects[name].attrs):
+            if key != ATTRIBUTES_DIGEST:
+                value = _python(objects[name].attrs[key])
+                h.update(repr((name, key, value.tobytes() if isinstance(value, np.ndarray) else value)).encode())
+    return h.hexdigest()
 
 
 def _digest(array) -> str:
