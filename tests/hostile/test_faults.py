@@ -235,8 +235,10 @@ def test_the_lock_of_a_live_process_blocks_and_that_of_a_killed_one_does_not(cli
     finally:
         holder.kill()
         holder.wait()
-    assert lock_path(result).is_file()  # the stale lock file stays, and blocks nobody
-    ResultLock(result).release()
+    assert lock_path(result).is_file()  # the stale lock file of the killed holder blocks nobody
+    with ResultLock(result):
+        assert lock_path(result).read_text() == f"pid {os.getpid()} on {os.uname().nodename}\n"
+    assert not lock_path(result).exists()  # a run that ends removes it
 
 
 def test_the_demo_refuses_an_output_another_run_writes(cli, tmp_path):
