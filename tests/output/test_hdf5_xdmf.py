@@ -140,3 +140,30 @@ def test_the_final_state_is_written_whatever_the_snapshot_interval(tmp_path, int
     assert np.array_equal(snaps["h"][-1], sim.flow.get_state()["h"])   # the state at the end, not a step before
     with h5py.File(tmp_path / f"{scene.name}.h5", "r") as f:
         assert f["diagnostics/time"][-1] == 12.0
+
+
+def test_the_xdmf_grows_by_appending_and_is_whole_after_every_snapshot(tmp_path):
+    """Each snapshot adds its grid and leaves every byte before it alone (N snapshots cost O(N)); the file
+    parses after each; snapshot k's hyperslab reads row k of datasets of k + 1 rows; the rewrite at close
+    names the final size in every one."""
+    from taichi_driftwood.output.xdmf import TAIL, XdmfFile
+    shape, fields = (3, 2), ("h", "u")
+    xdmf = XdmfFile(tmp_path / "r.xdmf", "r.h5", shape, fields)
+    xdmf.rewrite([])
+    times = [0.0, 0.5, 1.0]
+    for k, t in enumerate(times):
+        before = xdmf.path.read_bytes()
+        xdmf.append(k, t)
+        after = xdmf.path.read_bytes()
+        assert after.startswith(before[:-len(TAIL)]) and after.endswith(TAIL.encode())
+        grids = ET.parse(xdmf.path).getroot().find("Domain/Grid").findall("Grid")
+        assert [float(g.find("Time").get("Value")) for g in grids] == times[:k + 1]
+        for row, g in enumerate(grids):
+            for attribute in g.findall("Attribute")[1:]:  # the fields after z_bed
+                start, source = attribute.find("DataItem").findall("DataItem")
+                assert start.text.split()[0] == str(row)
+                assert source.get("Dimensions") == f"{row + 1} {shape[0]} {shape[1]}"
+    xdmf.rewrite(times)
+    dims = {item.get("Dimensions") for item in ET.parse(xdmf.path).getroot().iter("DataItem")
+            if item.get("Format") == "HDF" and "/snapshots/" in item.text}
+    assert dims == {f"{len(times)} {shape[0]} {shape[1]}"}
