@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -260,6 +261,8 @@ def test_the_demo_refuses_an_output_another_run_writes(cli, tmp_path):
 def test_a_signal_stops_the_run_as_interrupted(tmp_path, signals):
     """SIGTERM is Ctrl-C: the step in progress finishes and ``on_interrupt(sim, True)`` writes the
     checkpoint; a second one stops at once (False). The result says interrupted, not finished."""
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals reach the main thread only (and would end this process)")
     sim = build_simulation(Scene.from_dict(tiny()))
     result = add_output(sim, tmp_path, checkpoints=False)
     sent, seen = [], []
