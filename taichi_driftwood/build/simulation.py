@@ -115,7 +115,7 @@ def run_scene(sim: Simulation, result, until: float, on_interrupt=None) -> str:
         if on_interrupt is not None:
             on_interrupt(sim, False)
     except OSError as err:
-        print(f"error: {write_failure(err, sim)}", file=sys.stderr)
+        print(f"error: {_write_failure(err, sim)}", file=sys.stderr)
     finally:
         if previous_term is not None:
             signal.signal(signal.SIGTERM, previous_term)
@@ -123,7 +123,7 @@ def run_scene(sim: Simulation, result, until: float, on_interrupt=None) -> str:
     return status
 
 
-def write_failure(err: OSError, sim) -> str:
+def _write_failure(err: OSError, sim) -> str:
     """One line for a write that failed mid-run."""
     where = f" ({err.filename})" if getattr(err, "filename", None) else ""
     return (f"writing the output failed at t = {sim.clock.time:.6g} s: {' '.join(str(err.strerror or err).split())}"
@@ -131,13 +131,14 @@ def write_failure(err: OSError, sim) -> str:
 
 
 def _close(result, status: str, sim) -> str:
-    """Close ``result`` with ``status``; a close that fails makes a finished run 'failed' (one line)."""
+    """Close ``result`` with ``status``; a close that fails makes the run 'failed' (said in one line,
+    unless the run had failed already and said so)."""
     try:
         result.close(status)
     except OSError as err:
-        if status == "finished":
-            print(f"error: {write_failure(err, sim)}", file=sys.stderr)
-            return "failed"
+        if status != "failed":
+            print(f"error: {_write_failure(err, sim)}", file=sys.stderr)
+        return "failed"
     return status
 
 
