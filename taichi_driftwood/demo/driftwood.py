@@ -207,7 +207,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return EXIT_CODES["bad_input"]
     except Exception as err:  # noqa: BLE001 -- no traceback on the terminal, ever (error_log.py)
-        return _unexpected(err, out, EXIT_CODES)
+        return _unexpected(err, out)
     with lock:
         try:
             from .. import runtime
@@ -219,12 +219,14 @@ def main(argv: list[str] | None = None) -> int:
             print("interrupted before the run started or after it ended", file=sys.stderr)
             return EXIT_CODES["interrupted"]
         except Exception as err:  # noqa: BLE001
-            return _unexpected(err, out, EXIT_CODES)
+            return _unexpected(err, out)
     print_summary(summary)
     return EXIT_CODES[summary["status"]]
 
 
-def _unexpected(err: Exception, out: Path, exit_codes: dict) -> int:
+def _unexpected(err: Exception, out: Path) -> int:
+    """One line for an unexpected error, its traceback in ``out`` (error_log.py); the exit code."""
+    from ..build import EXIT_CODES
     from ..error_log import report_unexpected
     print(f"error: {report_unexpected(err, out)}", file=sys.stderr)
-    return exit_codes["internal"]
+    return EXIT_CODES["internal"]
