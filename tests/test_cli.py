@@ -122,7 +122,7 @@ def test_check_and_unknown_scene():
 
 def test_sigkill_mid_run_leaves_a_file_with_every_snapshot_written(tmp_path):
     """Kill -9 during a long run: the file opens and holds every snapshot flushed before the kill."""
-    proc = popen("run", SCENE, "--out", str(tmp_path), "--duration", "5e4", "--quiet", "--threads", "2")  # 5,001 snapshots
+    proc = popen("run", SCENE, "--out", str(tmp_path), "--duration", "5e4", "--quiet", "--threads", "2")  # 5,001 snaps
     xdmf = tmp_path / f"{SCENE}.xdmf"
     seen = 0
     deadline = time.monotonic() + 240

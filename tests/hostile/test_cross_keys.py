@@ -3,6 +3,8 @@ run would write (a resource: each row also shortens the steps to land on its tim
 duration against the release, the runtime keys ``run`` takes as flags. Refused in one line naming
 the key and the allowed range before anything is compiled or written."""
 
+from pathlib import Path
+
 import pytest
 from hostile_cli import LOGS, assert_one_line_error, put, shipped
 
@@ -43,7 +45,8 @@ RUN_FLAGS = {  # flag: (value, expected substrings)
     "threads_zero": ("--threads", "0", ["runtime.threads = 0: out of range; allowed 1 <= threads <= 1024"]),
     "threads_negative": ("--threads", "-3", ["runtime.threads = -3: out of range; allowed 1 <= threads <= 1024"]),
     "threads_huge": ("--threads", "100000", ["runtime.threads = 100000: out of range; allowed 1 <= threads <= 1024"]),
-    "duration_negative": ("--duration", "-1", ["run.duration = -1.0: out of range; allowed 0 < duration <= 1000000000.0"]),
+    "duration_negative": ("--duration", "-1",
+                          ["run.duration = -1.0: out of range; allowed 0 < duration <= 1000000000.0"]),
     "duration_nan": ("--duration", "nan", ["run.duration = nan: expected a finite number"]),
     "duration_inf": ("--duration", "inf", ["run.duration = inf: expected a finite number"]),
     "duration_of_too_many_snapshots": ("--duration", "1e6", ["output.snapshot_interval = 10.0: 100001 snapshots over "
@@ -61,3 +64,8 @@ def test_a_bad_run_flag_is_one_line_before_anything_is_written(cli, tmp_path, na
     code, _, err = cli("run", cli.scene(raw), "--out", out, flag, value)
     assert_one_line_error(code, err, *expected)
     assert not list(out.glob("*.h5"))
+
+
+def test_the_docs_state_the_bounds_in_force():
+    promises = (Path(__file__).resolve().parents[2] / "docs" / "output.md").read_text()
+    assert f"at most {MAX_SNAPSHOTS:,} snapshots and {MAX_DIAGNOSTICS_ROWS:,} diagnostics rows" in promises
