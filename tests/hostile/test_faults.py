@@ -163,8 +163,9 @@ def test_a_flipped_byte_in_a_checkpoint_attribute_is_refused(finished, tmp_path)
     checkpoint = out / f"{NAME}.checkpoint.h5"
     _, attrs = read_checkpoint(checkpoint)
     data = bytearray(checkpoint.read_bytes())
-    at = data.rfind(np.float64(attrs["time"]).tobytes(), 0, data.find(b"iteration"))  # the file's attribute
-    assert at > 0
+    name = data.find(b"time\x00")   # an attribute named time (the file's, or the flow state's clock)
+    at = data.find(np.float64(attrs["time"]).tobytes(), name)   # its value, stored after its name
+    assert name > 0 and 0 < at - name < 200
     data[at] ^= 0x01
     (tmp_path / "damaged.h5").write_bytes(bytes(data))
     with pytest.raises(CheckpointError, match=r"is damaged \(.*(incorrect metadata checksum|its attributes fail)"):
