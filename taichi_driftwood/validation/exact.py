@@ -232,3 +232,73 @@ def free_vortex_superelevation(mean_velocity: float, width: float, radius: float
     r_inner, r_outer = radius - 0.5 * width, radius + 0.5 * width
     c = mean_velocity * width / np.log(r_outer / r_inner)
     return c * c / (2.0 * g) * (1.0 / r_inner**2 - 1.0 / r_outer**2)
+
+
+# --- Steady flow with Manning friction over a variable bed (MacDonald et al. 1995) -------------------
+
+def friction_slope(q: float, h, manning: float):
+    """Manning friction slope of a wide channel, S_f = n^2 q^2 / h^(10/3) (MODEL.md Eq. 14)."""
+    return manning * manning * q * q / np.asarray(h, dtype=float) ** (10.0 / 3.0)
+
+
+@dataclass(frozen=True)
+class MacDonald:
+    """A steady depth profile h(x) prescribed first, the bed that carries it derived after
+    (MacDonald, Baines, Nichols and Samuels 1995; SWASHES, Delestre et al. 2013, Sec. 3.2): from the
+    steady momentum balance (1 - Fr^2) dh/dx = -dz_b/dx - S_f,
+
+        z_b(x) = z_b(L) + int_x^L [(1 - q^2 / (g h^3)) h' + S_f] dx',
+
+    integrated by Gauss-Legendre quadrature on a fine partition (1e-14 relative). The depth is exact at
+    every point; only the bed carries quadrature error. ``profile``: "subcritical" (Fr 0.54-0.99 by the
+    ends), "supercritical" (Fr 1.40 at the middle, 1.01 at the ends) or "transcritical" (subcritical
+    inflow, critical at x = L / 2, supercritical outflow); L = 1000 m, q = 2 m2/s."""
+
+    profile: str = "subcritical"
+    length: float = 1000.0
+    q: float = 2.0
+    g: float = G
+
+    @property
+    def manning(self) -> float:
+        return 0.0218 if self.profile == "transcritical" else 0.033
+
+    @property
+    def h_critical(self) -> float:
+        return critical_depth(self.q, self.g)
+
+    def depth(self, x):
+        """h(x) [m] and dh/dx [-]."""
+        s = np.asarray(x, dtype=float) / self.length - 0.5
+        hc = (4.0 / self.g) ** (1.0 / 3.0)
+        if self.profile == "subcritical":
+            bump = np.exp(-16.0 * s * s)
+            return hc * (1.0 + 0.5 * bump), hc * 0.5 * bump * (-32.0 * s) / self.length
+        if self.profile == "supercritical":
+            dip = np.exp(-36.0 * s * s)
+            return hc * (1.0 - 0.2 * dip), -hc * 0.2 * dip * (-72.0 * s) / self.length
+        if self.profile == "transcritical":
+            k = np.where(s <= 0.0, 3.0, 6.0)  # 1 - tanh(3 s) / 3 upstream, 1 - tanh(6 s) / 6 downstream
+            t = np.tanh(k * s)
+            return hc * (1.0 - t / k), -hc * (1.0 - t * t) / self.length
+        raise ValueError(f"MacDonald profile = {self.profile!r}: allowed subcritical, supercritical, transcritical")
+
+    def bed_slope(self, x):
+        """-dz_b/dx = (1 - q^2 / (g h^3)) h' + S_f."""
+        h, dh = self.depth(x)
+        return (1.0 - self.q * self.q / (self.g * h**3)) * dh + friction_slope(self.q, h, self.manning)
+
+    def bed(self, x, z_outlet: float = 0.0, pieces: int = 4000, nodes: int = 8):
+        """z_b(x) [m], z_b(L) = z_outlet."""
+        x = np.asarray(x, dtype=float)
+        edges = np.linspace(0.0, self.length, pieces + 1)
+        t, w = np.polynomial.legendre.leggauss(nodes)
+        a, b = edges[:-1, None], edges[1:, None]
+        drop = np.sum(0.5 * (b - a) * w * self.bed_slope(0.5 * (a + b) + 0.5 * (b - a) * t), axis=1)
+        z_edges = z_outlet + np.concatenate([np.cumsum(drop[::-1])[::-1], [0.0]])  # z_b at the edges
+        k = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, pieces - 1)
+        lo = edges[k]
+        # from the edge below x up to x, with the same quadrature on [lo, x]
+        part = 0.5 * (x - lo)[..., None] * np.sum(w * self.bed_slope(lo[..., None] + 0.5 * (x - lo)[..., None] * (1 + t)),
+                                                  axis=-1, keepdims=True)
+        return z_edges[k] - part[..., 0]
