@@ -11,6 +11,7 @@ import dataclasses
 import numpy as np
 
 from ..config import SceneError
+from ..flow.boundaries import side_cells
 from ..grid import channel_crossing, distance_to_polyline
 from ..kinds import SIDES
 from ..logs.params import DemParams
@@ -26,8 +27,8 @@ def validate(scene) -> Site:
     """The scene's Site, laid out and checked; a scene that breaks a rule raises SceneError (one line)."""
     grid, z_bed, manning = ground(scene)
     _check_channel(scene, grid)
-    _check_boundaries(scene)
-    _check_initial(scene, grid)
+    _check_boundaries(scene, manning)
+    _check_initial(scene, grid, manning)
     piers = _placed_piers(scene, grid)
     forest = _placed_forest(scene, grid)
     release = _checked_logs(scene, grid, z_bed) if scene.has_logs else None  # logs.count = 0: no logs
@@ -44,17 +45,23 @@ def _check_channel(scene, grid) -> None:
                          f"turning too far for its reaches, or a meander too tight for its width)")
 
 
-def _check_boundaries(scene) -> None:
+def _check_boundaries(scene, manning) -> None:
     for side in SIDES:
         bc = scene.boundary.side(side)
+        if bc.kind == "normal_depth" and not np.all(side_cells(manning, side) > 0):
+            raise SceneError(f"boundary.{side}.kind", bc.kind, "needs Manning n > 0 in the side's cells (frictionless "
+                             "flow has no normal depth); use stage or free")
         if bc.kind == "normal_depth" and bc.slope is None and not scene.bed.slope > 0:
             raise SceneError(f"boundary.{side}.slope", None,
                              f"required: normal depth needs a slope > 0 and bed.slope = {scene.bed.slope:g}")
 
 
-def _check_initial(scene, grid) -> None:
+def _check_initial(scene, grid, manning) -> None:
     init = scene.initial
     if init.kind == "uniform":
+        if not np.all(manning > 0):
+            raise SceneError("initial.kind", init.kind, "needs Manning n > 0 in every cell (frictionless flow has no "
+                             "normal depth); use still or file")
         if init.discharge is None and not any(scene.boundary.side(s).kind == "inflow_discharge" for s in SIDES):
             raise SceneError("initial.discharge", None,
                              "required: initial.kind = 'uniform' needs a discharge (or an inflow_discharge boundary)")

@@ -138,9 +138,9 @@ class BedConfig:
     point_bar: tuple[PointBarConfig, ...] = key((), doc="raised bars along a bank ([[bed.point_bar]] tables)")
     file: str | None = key(None, doc="bed from an .npz/.h5 array z_bed (or z_b) of shape (ni, nj) instead of slope "
                                      "and bars; relative to the scene file")
-    manning: float = key(0.03, doc="Manning roughness n, uniform", unit="s/m^(1/3)", gt=0, le=0.5)
+    manning: float = key(0.03, doc="Manning roughness n, uniform (0: frictionless)", unit="s/m^(1/3)", ge=0, le=0.5)
     manning_file: str | None = key(None, doc="Manning n per cell from an .npz/.h5 array manning (or n) of shape "
-                                             "(ni, nj); replaces bed.manning")
+                                             "(ni, nj), n >= 0 (0: frictionless); replaces bed.manning")
 
     def check(self, path, given):
         if self.file is not None and self.point_bar:
@@ -170,20 +170,26 @@ class FlowConfig:
 class BoundaryConfig:
     KINDS: ClassVar = {  # the keys each kind takes
         BoundaryKind.WALL.value: {},
-        BoundaryKind.INFLOW_DISCHARGE.value: {"discharge": None, "hydrograph": None},
-        BoundaryKind.STAGE.value: {"stage": REQUIRED},
+        BoundaryKind.INFLOW_DISCHARGE.value: {"discharge": None, "hydrograph": None, "stage": None},
+        BoundaryKind.STAGE.value: {"stage": None, "hydrograph": None},
         BoundaryKind.FREE.value: {},
         BoundaryKind.NORMAL_DEPTH.value: {"slope": None},
     }
     kind: str = key("wall", doc="boundary condition of this side", choices=tuple(KINDS))
     discharge: float | None = key(None, doc="inflow_discharge: constant discharge Q", unit="m3/s", ge=0, le=1e6)
     hydrograph: tuple[tuple[float, float], ...] | None = key(
-        None, doc="inflow_discharge: table [[t, Q], ...] (t in s rising, Q in m3/s >= 0), linear in between, held "
-                  "constant outside", min_items=1)
-    stage: float | None = key(None, doc="stage: water-surface elevation held at the side", unit="m", ge=-1e4, le=1e4)
+        None, doc="inflow_discharge: table [[t, Q], ...] (t in s rising, Q in m3/s >= 0); stage: table [[t, stage], "
+                  "...] (stage in m); linear in between, held constant outside", min_items=1)
+    stage: float | None = key(None, doc="stage: water-surface elevation held at the boundary face while the outflow "
+                                        "there is subcritical (a supercritical outflow leaves freely); "
+                                        "inflow_discharge: the level of a supercritical inflow (imposed where the "
+                                        "inflow at that depth is supercritical; without it the inside depth)",
+                              unit="m", ge=-1e4, le=1e4)
     slope: float | None = key(None, doc="normal_depth: energy slope of the outflow (default: bed.slope)", gt=0, le=0.5)
 
     def check(self, path, given):
+        if self.kind == "stage" and (self.stage is None) == (self.hydrograph is None):
+            raise SceneError(join(path, "stage"), self.stage, "stage needs exactly one of stage or hydrograph")
         if self.kind != "inflow_discharge":
             return
         if (self.discharge is None) == (self.hydrograph is None):

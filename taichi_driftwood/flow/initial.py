@@ -49,6 +49,8 @@ def uniform_flow(grid: Grid, z_bed, manning, discharge: float, slope: float):
     the Manning normal-depth level (:func:`section_level`), velocity h^(2/3) sqrt(S) / n along xi."""
     z = np.broadcast_to(np.asarray(z_bed, dtype=np.float64), grid.shape)
     n = np.broadcast_to(np.asarray(manning, dtype=np.float64), grid.shape)
+    if not np.all(n > 0):
+        raise ValueError("uniform_flow: needs Manning n > 0 in every cell (n = 0 has no normal depth)")
     width = 0.5 * (grid.length_xiface[:-1] + grid.length_xiface[1:])  # cell width across [m]
     h = np.empty(grid.shape)
     for i in range(grid.ni):

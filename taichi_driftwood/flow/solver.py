@@ -25,7 +25,7 @@ import taichi as ti
 from .. import runtime
 from ..grid import Grid
 from ..state import field_arrays, load_field_arrays
-from .boundaries import SIDES, BoundaryKind, BoundarySpec, complete, conveyance, critical_depth
+from .boundaries import SIDES, BoundaryKind, BoundarySpec, complete, conveyance, critical_depth, side_cells
 from .diagnostics import DIAG_CLIPPED, DIAG_COURANT, DIAG_SIDE_FLUX, DIAG_SIZE, VolumeLedger
 from .params import FlowDrag, FlowParams, Order, Turbulence
 from .reconstruction import hydrostatic_depths, limited_slope
@@ -92,8 +92,12 @@ class FlowSolver:
         self.max_faces_per_side = max(ni, nj)
         z_bed = _cell_array(z_bed, shape, "z_bed")
         manning = _cell_array(manning, shape, "manning")
-        if np.any(manning <= 0):
-            raise ValueError("manning: n must be > 0 s/m^(1/3) in every cell")
+        if np.any(manning < 0):
+            raise ValueError("manning: n must be >= 0 s/m^(1/3) in every cell (0: frictionless)")
+        for side, spec in zip(SIDES, self.boundaries):
+            if spec.kind is BoundaryKind.NORMAL_DEPTH and np.any(side_cells(manning, side) == 0):
+                raise ValueError(f"boundary {side}: normal_depth needs Manning n > 0 in the side's cells (n = 0 has "
+                                 f"no normal depth)")
         self.has_piers = self.drag.has_piers
         self.has_trees = self.drag.has_trees
         self.has_turbulence = self.params.turbulence is Turbulence.ZERO_EQUATION
@@ -119,7 +123,9 @@ class FlowSolver:
             self.pier_width_cell = self._new(_cell_array(self.drag.pier_width_cell, shape, "pier_width_cell"))  # [m]
         if self.has_trees:
             self.tree_density_cell = self._new(_cell_array(self.drag.tree_density_cell, shape, "tree_density_cell"))  # [1/m]
-        self.side_constant = ti.field(float, len(SIDES))  # STAGE: level [m]; NORMAL_DEPTH: sqrt(slope)
+        self.inflow_level = tuple(spec.kind is BoundaryKind.INFLOW_DISCHARGE and spec.stage is not None
+                                  for spec in self.boundaries)  # a supercritical inflow's level is given
+        self.side_constant = ti.field(float, len(SIDES))  # INFLOW, STAGE: level [m]; NORMAL_DEPTH: sqrt(slope)
         self._pending.append((self.side_constant, np.array([_side_constant(spec) for spec in self.boundaries])))
 
         # --- state: evolves ----------------------------------------------------------------------
@@ -138,9 +144,7 @@ class FlowSolver:
         self.hv_start = ti.field(float, shape)
         self.flux_xiface = ti.Vector.field(FLUX_SIZE, float, (ni + 1, nj))  # times face length
         self.flux_etaface = ti.Vector.field(FLUX_SIZE, float, (ni, nj + 1))
-        self.side_value = ti.field(float, len(SIDES))  # INFLOW: Q / sum(K L) [1/m]; NORMAL_DEPTH, STAGE: level [m]
-        self._pending.append((self.side_value, np.array([spec.stage if spec.kind is BoundaryKind.STAGE else 0.0
-                                                          for spec in self.boundaries])))
+        self.side_value = ti.field(float, len(SIDES))  # INFLOW: Q / sum(K L) [1/m]; NORMAL_DEPTH, STAGE: level [m] (set by every kernel)
         self.ghost_xiface = ti.Vector.field(GHOST_SIZE, float, (2, nj))  # beyond xi_min, xi_max
         self.ghost_etaface = ti.Vector.field(GHOST_SIZE, float, (ni, 2))  # beyond eta_min, eta_max
         self.step_diag = ti.field(float, DIAG_SIZE)
@@ -355,7 +359,9 @@ class FlowSolver:
 
     @ti.func
     def _update_cell(self, i, j, dt, first, last):
-        """Continuity and momentum from the face fluxes (Eqs. 11-13), then the sources of Eqs. 14-17."""
+        """One forward-Euler stage of the cell: continuity and momentum from the face fluxes (Eqs.
+        11-13) with the resistances of Eqs. 14 and 17 semi-implicit in the same stage (sources.py), then
+        the Heun average of the second stage; the log force once per step, after the last stage."""
         h, hu, hv = self.h[i, j], self.hu[i, j], self.hv[i, j]
         ti.atomic_max(self.step_diag[DIAG_COURANT], dt * self._cell_and_ghost_rate(i, j))
         area = self.area_cell[i, j]
@@ -364,6 +370,9 @@ class FlowSolver:
         h_new = h + dt * (west[0] - east[0] + south[0] - north[0]) / area
         hu_new = hu + dt * (west[3] - east[1] + south[3] - north[1]) / area
         hv_new = hv + dt * (west[4] - east[2] + south[4] - north[2]) / area
+        if h_new > self.params.h_dry:
+            speed = ti.sqrt(hu * hu + hv * hv) / h if h > self.params.h_dry else ti.sqrt(hu_new * hu_new + hv_new * hv_new) / h_new
+            hu_new, hv_new = implicit_resistance(hu_new, hv_new, h_new, speed, self._resistance(i, j, h_new), dt)
         if first:
             self.h_start[i, j], self.hu_start[i, j], self.hv_start[i, j] = h, hu, hv
         else:
@@ -373,13 +382,11 @@ class FlowSolver:
         if h_new < 0.0:  # only beyond the positivity Courant limit: counted, never silent
             self.step_diag[DIAG_CLIPPED] += -h_new * area
             h_new, hu_new, hv_new = 0.0, 0.0, 0.0
-        if last:
-            if h_new > self.params.h_dry:
-                hu_new, hv_new = implicit_resistance(hu_new, hv_new, h_new, self._resistance(i, j, h_new), dt)
-                hu_new += dt * self.log_force[i, j][0] / self.params.rho
-                hv_new += dt * self.log_force[i, j][1] / self.params.rho
-            else:
-                hu_new, hv_new = 0.0, 0.0
+        if h_new <= self.params.h_dry:
+            hu_new, hv_new = 0.0, 0.0
+        elif last:
+            hu_new += dt * self.log_force[i, j][0] / self.params.rho
+            hv_new += dt * self.log_force[i, j][1] / self.params.rho
         self.h[i, j], self.hu[i, j], self.hv[i, j] = h_new, hu_new, hv_new
 
     @ti.func
@@ -527,34 +534,74 @@ class FlowSolver:
 
     @ti.func
     def _ghost_bed(self, side: ti.template(), ic, jc):
-        """Bed of the ghost cell [m]: for inflow, stage and normal depth extrapolated linearly from the
-        two inside cells along the normal, so that the boundary cell feels the bed slope through its
-        boundary face as interior cells do; for a free side the inside bed (zero gradient of all)."""
+        """Bed of the ghost cell [m], extrapolated linearly from the two inside cells along the normal
+        (the inside bed where the grid is one cell across), so that the boundary cell feels the bed
+        slope through its boundary face as interior cells do; the face bed is the mean of the two."""
         di, dj = ti.static(INWARD_STEP[side])
         z_in = self.z_bed[ic, jc]
         z_next = z_in
-        if ti.static(self.faces_across[side] > 1 and self.kinds[side] != BoundaryKind.FREE):
+        if ti.static(self.faces_across[side] > 1):
             z_next = self.z_bed[ic + di, jc + dj]
         return 2.0 * z_in - z_next
 
     @ti.func
     def _ghost(self, side: ti.template(), ic, jc, normal):
         """Ghost state (h, u, v, z_b) outside the face of inside cell (ic, jc), for the kinds other than
-        WALL (a wall's flux is that of the mirrored state, riemann.wall_flux)."""
+        WALL (a wall's flux is that of the mirrored state, riemann.wall_flux). For STAGE, NORMAL_DEPTH
+        and FREE the state wanted at the face is built first (``_outflow_face_state``); at second order
+        the ghost centre is that face state extrapolated through the face from the inside centre
+        (2 b - c, on the extrapolated bed), so that the ghost's reconstruction to the face
+        (``_boundary_flux``) is exactly the face state; at first order the ghost is the face state on
+        the face bed."""
+        g, h_dry = self.params.g, self.params.h_dry
         h = self.h[ic, jc]
         u, v = self._velocity(h, self.hu[ic, jc], self.hv[ic, jc])
+        z_in = self.z_bed[ic, jc]
         z_ghost = self._ghost_bed(side, ic, jc)
+        z_face = 0.5 * (z_in + z_ghost)
         if ti.static(self.kinds[side] == BoundaryKind.INFLOW_DISCHARGE):
-            q = self.side_value[side] * conveyance(h, self.manning[ic, jc], self.params.h_dry)
-            h = ti.max(h, INFLOW_WETTING_FRACTION * critical_depth(q, self.params.g))
+            q = self.side_value[side] * conveyance(h, self.manning[ic, jc], h_dry)
+            h = ti.max(h, INFLOW_WETTING_FRACTION * critical_depth(q, g))
+            if ti.static(self.inflow_level[side]):  # all characteristics enter: the given level holds
+                h_given = ti.max(0.0, self.side_constant[side] - z_face)
+                if h_given > h_dry and q >= h_given * ti.sqrt(g * h_given):
+                    h = h_given
             inward = INWARD_SIGN[side] * normal
-            speed = q / h if h > self.params.h_dry else 0.0  # no discharge into a dry inlet: no 0/0
+            speed = q / h if h > h_dry else 0.0  # no discharge into a dry inlet: no 0/0
             u, v = speed * inward[0], speed * inward[1]
-        elif ti.static(self.kinds[side] == BoundaryKind.STAGE):
-            h = ti.max(0.0, self.side_value[side] - z_ghost)
-        elif ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):
-            h = ti.max(0.0, self.side_value[side] - self.z_bed[ic, jc])  # the normal depth of this strip
+        else:
+            h_b, u_b, v_b = self._outflow_face_state(side, h, u, v, z_in, z_face, normal)
+            if ti.static(self.second_order):
+                h, u, v = ti.max(0.0, 2.0 * h_b - h), 2.0 * u_b - u, 2.0 * v_b - v
+            else:
+                h, u, v, z_ghost = h_b, u_b, v_b, z_face
         return h, u, v, z_ghost
+
+    @ti.func
+    def _outflow_face_state(self, side: ti.template(), h, u, v, z_in, z_face, normal):
+        """(h, u, v) at the boundary face for FREE, STAGE and NORMAL_DEPTH, from the inside centre.
+
+        FREE: the inside depth and velocity on the face bed (zero gradient of depth and velocity).
+        STAGE and NORMAL_DEPTH, a characteristic condition: where the outgoing normal velocity u_n is
+        below the wave speed c (subcritical outflow, or inflow), the level is imposed at the face,
+        h_b = level - z_face, and the outgoing Riemann invariant u_n + 2 c is carried from the inside
+        (its depth taken at the face with the inside level), u_n,b = u_n + 2 (c - sqrt(g h_b)), the
+        tangential velocity kept; where u_n >= c every characteristic leaves and the side is FREE.
+        NORMAL_DEPTH's level is the normal depth of each strip above its face bed."""
+        h_b, u_b, v_b = h, u, v
+        if ti.static(self.kinds[side] != BoundaryKind.FREE):
+            g = self.params.g
+            level = self.side_value[side]
+            if ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):
+                level += z_face - z_in  # side_value: the level over the inside cells' beds
+            outward = -INWARD_SIGN[side] * normal
+            un = u * outward[0] + v * outward[1]
+            c = ti.sqrt(g * ti.max(0.0, h + z_in - z_face))
+            if un < c:
+                h_b = ti.max(0.0, level - z_face)
+                un_b = un + 2.0 * (c - ti.sqrt(g * h_b))
+                u_b, v_b = u + (un_b - un) * outward[0], v + (un_b - un) * outward[1]
+        return h_b, u_b, v_b
 
     @ti.func
     def _wall_ghost(self, side: ti.template(), ic, jc, normal):
@@ -661,7 +708,8 @@ class FlowSolver:
 
     @ti.func
     def _section_values(self, discharge):
-        """Per side: INFLOW q-scale Q / sum_k(K_k L_k); NORMAL_DEPTH the level carrying Q_section."""
+        """Per side: INFLOW q-scale Q / sum_k(K_k L_k); NORMAL_DEPTH the level carrying Q_section; STAGE
+        its level at the stage's time (``discharge`` holds each side's value_at(t))."""
         for side in ti.static(range(len(SIDES))):
             if ti.static(self.kinds[side] == BoundaryKind.INFLOW_DISCHARGE):
                 total = 0.0
@@ -671,6 +719,8 @@ class FlowSolver:
                 self.side_value[side] = ti.cast(discharge[side], float) / total   # in the real type: f32 narrows here
             elif ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):
                 self.side_value[side] = self._normal_depth_level(side)
+            elif ti.static(self.kinds[side] == BoundaryKind.STAGE):
+                self.side_value[side] = ti.cast(discharge[side], float)   # the level at the stage's time
 
     @ti.func
     def _section_conveyance(self, side: ti.template(), level):
@@ -745,7 +795,8 @@ class FlowSolver:
         return rate
 
     def _discharges(self, t: float):
-        return ti.Vector([spec.discharge_at(t) for spec in self.boundaries])
+        """Per side what it imposes at t: inflow discharge [m3/s], stage level [m] (0 for the others)."""
+        return ti.Vector([spec.value_at(t) for spec in self.boundaries])
 
 
 # ============================================================================================ helpers
@@ -762,7 +813,7 @@ def _cell_array(value, shape, name) -> np.ndarray:
 
 
 def _side_constant(spec: BoundarySpec) -> float:
-    if spec.kind is BoundaryKind.STAGE:
+    if spec.kind in (BoundaryKind.STAGE, BoundaryKind.INFLOW_DISCHARGE) and spec.stage is not None:
         return float(spec.stage)
     if spec.kind is BoundaryKind.NORMAL_DEPTH:
         return math.sqrt(spec.slope)

@@ -1,9 +1,12 @@
 """Momentum sources, pointwise: bed friction (MODEL.md Eqs. 14-15), vegetation and pier drag
 (Eq. 17), and the eddy viscosity of the zero-equation turbulence closure.
 
-All resistances of the form  d(h u)/dt = -K |u| u  (K dimensionless) are applied semi-implicitly,
-(hu)_new = (hu) / (1 + dt K |u| / h): unconditionally stable, they stop the water without reversing it
-however small the depth. K collects
+All resistances of the form  d(h u)/dt = -K |u| u  (K dimensionless) are applied semi-implicitly in
+every Runge-Kutta stage, (hu)_new = (hu)_transported / (1 + dt K(h_new) |u_stage| / h_new), with the
+speed |u_stage| of the state the stage starts from: unconditionally stable, they stop the water without
+reversing it however small the depth, and a discrete steady state (transport balancing friction at
+that state) is a fixed point of every stage whatever dt (Chertock, Cui, Kurganov and Wu 2015, Int. J.
+Numer. Meth. Fluids 78, their semi-implicit friction). K collects
     g n^2 / h^(1/3)          Manning bed shear, tau_b / rho = g n^2 |u| u / h^(1/3)      (14)
     C_Dv lambda h / 2         emergent trees,    F_v / rho = C_Dv lambda h |u| u / 2      (17)
     C_Db D h / (2 A_f)        bridge piers,      F_b / rho = C_Db (h D / A_f) |u| u / 2   (17)
@@ -31,9 +34,9 @@ def pier_resistance(h, pier_width, C_Db, area):
 
 
 @ti.func
-def implicit_resistance(hu, hv, h, resistance, dt):
-    """Semi-implicit update of d(hu, hv)/dt = -K |u| (u, v): divide by 1 + dt K |u| / h (h > 0)."""
-    speed = ti.sqrt(hu * hu + hv * hv) / h
+def implicit_resistance(hu, hv, h, speed, resistance, dt):
+    """Semi-implicit update of d(hu, hv)/dt = -K |u| (u, v) with the speed |u| given (lagged) and
+    (hu, hv) implicit: divide by 1 + dt K |u| / h (h > 0)."""
     factor = 1.0 / (1.0 + dt * resistance * speed / h)
     return hu * factor, hv * factor
 

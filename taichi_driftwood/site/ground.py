@@ -122,8 +122,8 @@ def ground(scene) -> tuple[Grid, np.ndarray, np.ndarray]:
         z_bed = sloping_bed(grid, bed.slope, bed.z_outlet, shapes=bars)
     if bed.manning_file is not None:
         manning = read_cell_array(bed.manning_file, MANNING_KEYS, "bed.manning_file", grid.shape)
-        if not np.all(manning > 0):
-            raise SceneError("bed.manning_file", bed.manning_file, "Manning n must be > 0 in every cell")
+        if not np.all(manning >= 0):
+            raise SceneError("bed.manning_file", bed.manning_file, "Manning n must be >= 0 in every cell")
     else:
         manning = np.full(grid.shape, bed.manning)
     return grid, z_bed, manning

@@ -17,7 +17,7 @@ from ..flow import BoundarySpec, FlowParams, FlowSolver
 from ..grid import bend, perturbed, straight
 from . import exact
 
-FRICTIONLESS_N = 1e-10  # [s/m^(1/3)] FlowSolver requires n > 0: friction ~1e-19 of gravity here
+FRICTIONLESS_N = 0.0  # [s/m^(1/3)] Manning n of the frictionless cases
 CHANNEL_ANGLE_DEG = 30.0  # heading of the "rotated" and "perturbed" channels
 PERTURBATION = 0.2  # grid.perturbed amplitude (fraction of a cell)
 CELLS_ACROSS = 4  # 1-D problems: cells across the channel (walls on both banks)
@@ -221,6 +221,52 @@ def manning_uniform(n: int, order: int, grid_kind: str = "aligned") -> Outcome:
                    {"imbalance": imbalance, "max |h/h_n - 1|": float(np.max(np.abs(h / h_n - 1.0)))})
 
 
+# Steady flows with Manning friction over a variable bed (exact.MacDonald), started from the exact
+# profile: t_end is several passages of the fast wave (L / (u + c) = 190 s) and of the slow one where
+# it is not near zero; the residual is the largest change of h over the last RESIDUAL_INTERVAL.
+MACDONALD_T_END = 1500.0  # [s]
+RESIDUAL_INTERVAL = 100.0  # [s]
+
+
+def macdonald(n: int, order: int, grid_kind: str = "aligned", regime: str = "subcritical") -> Outcome:
+    """MacDonald's steady profile (L = 1000 m, q = 2 m2/s, Manning friction, bed derived from h(x)):
+    subcritical (inflow discharge, stage outlet), supercritical (inflow discharge and level, stage
+    outlet set at the bed, which the supercritical outflow must ignore) or transcritical (inflow
+    discharge, the same stage outlet); error = L1 of h - h_exact [m]; extra: residual
+    max |h(t_end) - h(t_end - 100 s)| [m] and the steady imbalance."""
+    m = exact.MacDonald(regime)
+    grid, axis = channel(grid_kind, m.length, n)
+    s = along(grid, axis)
+    z = m.bed(s)
+    h_ex = m.depth(s)[0]
+    width = grid.length_xiface[0].sum()
+    z_in, z_out = (float(m.bed(np.array(x))) for x in (0.0, m.length))
+    h_in, h_out = (float(m.depth(np.array(x))[0]) for x in (0.0, m.length))
+    inflow = BoundarySpec.inflow(m.q * width, stage=z_in + h_in if regime == "supercritical" else None)
+    outlet = BoundarySpec.fixed_stage(z_out + h_out if regime == "subcritical" else z_out)
+    solver = FlowSolver(grid, z, m.manning, params(order), {"xi_min": inflow, "xi_max": outlet})
+    solver.set_state(h_ex, m.q / h_ex * axis[0], m.q / h_ex * axis[1])
+    run_steady(solver, MACDONALD_T_END - RESIDUAL_INTERVAL)
+    h_before = solver.get_state()["h"]
+    run_steady(solver, MACDONALD_T_END)
+    h = solver.get_state()["h"]
+    return Outcome(l1(grid, h - h_ex), *profile(grid, s, h), profile(grid, s, h_ex)[1],
+                   {"residual": float(np.max(np.abs(h - h_before))), "imbalance": steady_imbalance(solver),
+                    "max |h/h_ex - 1|": float(np.max(np.abs(h / h_ex - 1.0)))})
+
+
+def macdonald_subcritical(n, order, grid_kind="aligned"):
+    return macdonald(n, order, grid_kind, "subcritical")
+
+
+def macdonald_supercritical(n, order, grid_kind="aligned"):
+    return macdonald(n, order, grid_kind, "supercritical")
+
+
+def macdonald_transcritical(n, order, grid_kind="aligned"):
+    return macdonald(n, order, grid_kind, "transcritical")
+
+
 THACKER = exact.ThackerPlanar()
 BOX = 4.0  # [m] square basin, walls (never reached by the water)
 
@@ -304,6 +350,12 @@ CASES = {
     "bump_transcritical_jump": Case(bump_transcritical_jump, (25, 50, 100), "L1 of h [m], steady",
                                     quick=(25, 50, 100)),
     "manning_uniform": Case(manning_uniform, (25, 50, 100), "L1 of h - h_n [m], steady", quick=(25, 50, 100)),
+    "macdonald_subcritical": Case(macdonald_subcritical, (50, 100, 200), "L1 of h [m], steady (Manning)",
+                                  quick=(50, 100, 200)),
+    "macdonald_supercritical": Case(macdonald_supercritical, (50, 100, 200), "L1 of h [m], steady (Manning)",
+                                    quick=(50, 100, 200)),
+    "macdonald_transcritical": Case(macdonald_transcritical, (50, 100, 200), "L1 of h [m], steady (Manning)",
+                                    quick=(50, 100, 200)),
     "thacker": Case(thacker, (25, 50, 100), "L1 of h [m] after one period",
                     (("aligned", 1), ("aligned", 2), ("perturbed", 2)), profile_label="x [m] (row y = 2 m)",
                     quick=(20, 40, 80)),

@@ -128,7 +128,8 @@ def test_hydrostatic_depths():
 @ti.kernel
 def _friction(a: ti.types.ndarray(), out: ti.types.ndarray(), dt: float):
     for k in range(a.shape[0]):
-        out[k, 0], out[k, 1] = implicit_resistance(a[k, 1], a[k, 2], a[k, 0],
+        speed = ti.sqrt(a[k, 1] ** 2 + a[k, 2] ** 2) / a[k, 0]
+        out[k, 0], out[k, 1] = implicit_resistance(a[k, 1], a[k, 2], a[k, 0], speed,
                                                    manning_resistance(a[k, 0], a[k, 3], G), dt)
 
 

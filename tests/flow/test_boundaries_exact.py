@@ -1,0 +1,87 @@
+"""Boundary conditions against exact solutions: the stage held at the boundary face, a free outlet on
+the extrapolated bed, the characteristic stage outlet that a supercritical outflow ignores, a stage
+hydrograph, and frictionless scenes (n = 0).
+
+Uniform flows (exact: the Manning normal depth h_n of a wide channel, exact.normal_depth_wide) start
+at h_n and must stay there up to the outlet cell. With the stage at the ghost centre, half a cell
+beyond the face, the outlet cell of the subcritical case came out 1.7-3.7 % deep; with a free outlet
+on the inside bed the supercritical case's last cell deepened by 0.6-4.1 %.
+"""
+
+import tomllib
+
+import numpy as np
+import pytest
+
+from taichi_driftwood.build import validate
+from taichi_driftwood.config import Scene, find_scene
+from taichi_driftwood.flow import BoundarySpec, FlowParams, FlowSolver
+from taichi_driftwood.validation import cases
+
+SUB = {"length": 400.0, "slope": 1e-3, "n": 0.03, "q": 1.0, "cells": 25, "t_end": 1500.0}   # Fr = 0.33
+SUPER = {"length": 200.0, "slope": 0.01, "n": 0.03, "q": 4.0, "cells": 40, "t_end": 400.0}  # Fr = 1.08
+
+
+def _uniform(p, outlet, order=2):
+    grid, axis = cases.channel("aligned", p["length"], p["cells"])
+    z = p["slope"] * (p["length"] - cases.along(grid, axis))
+    h_n = cases.exact.normal_depth_wide(p["q"], p["slope"], p["n"])
+    width = grid.length_xiface[0].sum()
+    solver = FlowSolver(grid, z, p["n"], FlowParams(order=order),
+                        {"xi_min": BoundarySpec.inflow(p["q"] * width), "xi_max": outlet(h_n)})
+    solver.set_state(np.full(grid.shape, h_n), np.full(grid.shape, p["q"] / h_n), 0 * z)
+    cases.run_steady(solver, p["t_end"])
+    return solver.get_state()["h"] / h_n - 1.0
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_stage_is_held_at_the_boundary_face(order):
+    """The outlet face bed is z = 0 (the bed line at s = L): a stage h_n there is the uniform flow."""
+    error = _uniform(SUB, lambda h_n: BoundarySpec.fixed_stage(h_n), order)
+    bound = 2e-3 if order == 2 else 0.02  # order 1: the O(dz / h) hydrostatic error (dz / h = 1.7 %)
+    assert np.max(np.abs(error[-1])) < bound
+    assert np.max(np.abs(error)) < bound
+
+
+def test_free_outlet_on_the_extrapolated_bed_keeps_the_normal_depth():
+    error = _uniform(SUPER, lambda h_n: BoundarySpec.free())
+    assert np.max(np.abs(error[-1])) < 2e-3
+    assert np.max(np.abs(error)) < 2e-3
+
+
+def test_a_supercritical_outflow_leaves_a_stage_outlet_freely():
+    """A stage far below the flow (the outlet bed): held at the face it would draw the flow down."""
+    error = _uniform(SUPER, lambda h_n: BoundarySpec.fixed_stage(0.0))
+    assert np.max(np.abs(error)) < 2e-3
+
+
+def test_stage_hydrograph_fills_a_frictionless_basin():
+    """A flat frictionless channel (n = 0) closed upstream, its outlet level rising 1.0 -> 1.1 m over
+    600 s and then held: the basin follows the level (quasi-static: the filling takes L / c = 32 s
+    per passage) and ends at rest at 1.1 m."""
+    grid, _ = cases.channel("aligned", 100.0, 20)
+    z = np.zeros(grid.shape)
+    solver = FlowSolver(grid, z, 0.0, FlowParams(order=2),
+                        {"xi_max": BoundarySpec.fixed_stage(hydrograph=((0.0, 1.0), (600.0, 1.1)))})
+    solver.set_state(np.full(grid.shape, 1.0), 0 * z, 0 * z)
+    cases.run_until(solver, 300.0)
+    assert abs(np.mean(solver.get_state()["z_s"]) - 1.05) < 2e-3
+    cases.run_until(solver, 1500.0)
+    state = solver.get_state()
+    assert np.max(np.abs(state["z_s"] - 1.1)) < 1e-4
+    assert np.max(np.abs(state["u"])) < 1e-3
+
+
+def test_a_frictionless_scene_is_accepted(tmp_path):
+    """bed.manning = 0 and a manning_file of zeros (with a stage outlet and a still start: n = 0 has no
+    normal depth) are valid scenes, and their flow runs with n = 0."""
+    raw = tomllib.loads(find_scene("straight_uniform").read_text())
+    raw["bed"]["manning"] = 0.0
+    raw["boundary"]["xi_max"] = {"kind": "stage", "stage": 1.0}
+    raw["initial"] = {"kind": "still", "level": 1.0}
+    site = validate(Scene.from_dict(raw))
+    assert np.all(site.manning == 0.0)
+    np.savez(tmp_path / "n.npz", manning=np.zeros(site.grid.shape))
+    del raw["bed"]["manning"]
+    raw["bed"]["manning_file"] = "n.npz"
+    assert np.all(validate(Scene.from_dict(raw, base_dir=tmp_path)).manning == 0.0)

@@ -1,0 +1,28 @@
+"""Steady flows with Manning friction over a variable bed (MacDonald et al. 1995; exact.MacDonald):
+subcritical (Fr 0.54-0.99), supercritical (inflow discharge and level given) and transcritical
+(critical at mid-reach, the supercritical outflow leaving a stage outlet set at the bed), started from
+the exact profile. At n = 50 both orders must settle (the residual, the largest change of h over the
+last 100 s, at round-off for the subcritical case) and order 2 must beat order 1. Measured values
+and orders at 50-200 cells: docs/validation.md.
+"""
+
+import pytest
+
+from taichi_driftwood.validation import cases
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_subcritical_steady_profile_with_friction(order):
+    outcome = cases.macdonald_subcritical(50, order)
+    assert outcome.extra["residual"] < 1e-9  # steady (measured ~1e-12 at order 2)
+    assert outcome.error < (1.5e-3 if order == 2 else 6e-3)
+    if order == 2:
+        first = cases.macdonald_subcritical(50, 1)
+        assert outcome.error < 0.5 * first.error
+
+
+@pytest.mark.parametrize("regime", ["supercritical", "transcritical"])
+def test_super_and_transcritical_steady_profiles_with_friction(regime):
+    outcome = cases.macdonald(50, 2, "aligned", regime)
+    assert outcome.error < 2e-3
+    assert outcome.extra["max |h/h_ex - 1|"] < 0.02
