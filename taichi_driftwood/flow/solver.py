@@ -570,7 +570,7 @@ class FlowSolver:
             speed = q / h if h > h_dry else 0.0  # no discharge into a dry inlet: no 0/0
             u, v = speed * inward[0], speed * inward[1]
         else:
-            h_b, u_b, v_b = self._outflow_face_state(side, h, u, v, z_in, z_face, normal)
+            h_b, u_b, v_b = self._outflow_face_state(side, ic, jc, h, u, v, z_in, z_face, normal)
             if ti.static(self.second_order):
                 h, u, v = ti.max(0.0, 2.0 * h_b - h), 2.0 * u_b - u, 2.0 * v_b - v
             else:
@@ -578,15 +578,15 @@ class FlowSolver:
         return h, u, v, z_ghost
 
     @ti.func
-    def _outflow_face_state(self, side: ti.template(), h, u, v, z_in, z_face, normal):
+    def _outflow_face_state(self, side: ti.template(), ic, jc, h, u, v, z_in, z_face, normal):
         """(h, u, v) at the boundary face for FREE, STAGE and NORMAL_DEPTH, from the inside centre.
 
         FREE: the inside depth and velocity on the face bed (zero gradient of depth and velocity).
         STAGE and NORMAL_DEPTH, a characteristic condition: where the outgoing normal velocity u_n is
         below the wave speed c (subcritical outflow, or inflow), the level is imposed at the face,
-        h_b = level - z_face, and the outgoing Riemann invariant u_n + 2 c is carried from the inside
-        (its depth taken at the face with the inside level), u_n,b = u_n + 2 (c - sqrt(g h_b)), the
-        tangential velocity kept; where u_n >= c every characteristic leaves and the side is FREE.
+        h_b = level - z_face, and the outgoing Riemann invariant u_n + 2 c of the inside flow at the
+        face (``_extrapolated_to_face``) is kept, u_n,b = u_n + 2 (c - sqrt(g h_b)), with its
+        tangential velocity; where u_n >= c every characteristic leaves and the side is FREE.
         NORMAL_DEPTH's level is the normal depth of each strip above its face bed."""
         h_b, u_b, v_b = h, u, v
         if ti.static(self.kinds[side] != BoundaryKind.FREE):
@@ -595,13 +595,29 @@ class FlowSolver:
             if ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):
                 level += z_face - z_in  # side_value: the level over the inside cells' beds
             outward = -INWARD_SIGN[side] * normal
-            un = u * outward[0] + v * outward[1]
-            c = ti.sqrt(g * ti.max(0.0, h + z_in - z_face))
+            h_x, u_x, v_x = self._extrapolated_to_face(side, ic, jc, h, u, v)
+            un = u_x * outward[0] + v_x * outward[1]
+            c = ti.sqrt(g * h_x)
             if un < c:
                 h_b = ti.max(0.0, level - z_face)
                 un_b = un + 2.0 * (c - ti.sqrt(g * h_b))
-                u_b, v_b = u + (un_b - un) * outward[0], v + (un_b - un) * outward[1]
+                u_b, v_b = u_x + (un_b - un) * outward[0], v_x + (un_b - un) * outward[1]
         return h_b, u_b, v_b
+
+    @ti.func
+    def _extrapolated_to_face(self, side: ti.template(), ic, jc, h, u, v):
+        """Depth and velocity of the inside flow at the boundary face, extrapolated linearly from the
+        two inside cells (exact for uniform flow and, on a linear bed, for still water); the centre
+        values where the grid is one cell across or the next cell is dry."""
+        h_x, u_x, v_x = h, u, v
+        if ti.static(self.faces_across[side] > 1):
+            di, dj = ti.static(INWARD_STEP[side])
+            h_next = self.h[ic + di, jc + dj]
+            if h > self.params.h_dry and h_next > self.params.h_dry:
+                u_next, v_next = self._velocity(h_next, self.hu[ic + di, jc + dj], self.hv[ic + di, jc + dj])
+                h_x = ti.max(0.0, 1.5 * h - 0.5 * h_next)
+                u_x, v_x = 1.5 * u - 0.5 * u_next, 1.5 * v - 0.5 * v_next
+        return h_x, u_x, v_x
 
     @ti.func
     def _wall_ghost(self, side: ti.template(), ic, jc, normal):

@@ -38,38 +38,42 @@ def _uniform(p, outlet, order=2):
 def test_stage_is_held_at_the_boundary_face(order):
     """The outlet face bed is z = 0 (the bed line at s = L): a stage h_n there is the uniform flow."""
     error = _uniform(SUB, lambda h_n: BoundarySpec.fixed_stage(h_n), order)
-    bound = 2e-3 if order == 2 else 0.02  # order 1: the O(dz / h) hydrostatic error (dz / h = 1.7 %)
+    # order 2 is exact for uniform flow on a linear bed (round-off); order 1 has the O(dz / h)
+    # error of the hydrostatic reconstruction (dz / h = 1.7 %, docs/flow.md "Known limits")
+    bound = 1e-6 if order == 2 else 0.02
     assert np.max(np.abs(error[-1])) < bound
     assert np.max(np.abs(error)) < bound
 
 
 def test_free_outlet_on_the_extrapolated_bed_keeps_the_normal_depth():
     error = _uniform(SUPER, lambda h_n: BoundarySpec.free())
-    assert np.max(np.abs(error[-1])) < 2e-3
-    assert np.max(np.abs(error)) < 2e-3
+    assert np.max(np.abs(error)) < 1e-6  # exact at order 2
 
 
 def test_a_supercritical_outflow_leaves_a_stage_outlet_freely():
     """A stage far below the flow (the outlet bed): held at the face it would draw the flow down."""
     error = _uniform(SUPER, lambda h_n: BoundarySpec.fixed_stage(0.0))
-    assert np.max(np.abs(error)) < 2e-3
+    assert np.max(np.abs(error)) < 1e-6
 
 
 def test_stage_hydrograph_fills_a_frictionless_basin():
-    """A flat frictionless channel (n = 0) closed upstream, its outlet level rising 1.0 -> 1.1 m over
-    600 s and then held: the basin follows the level (quasi-static: the filling takes L / c = 32 s
-    per passage) and ends at rest at 1.1 m."""
+    """A flat frictionless channel (n = 0, L = 100 m, h = 1 m) closed upstream, its outlet level rising
+    1.0 -> 1.1 m over 600 s and then held. The basin follows the level quasi-statically (one passage
+    L / c = 32 s is short against the ramp), filled through the outlet at u = L (0.1 m / 600 s) / h =
+    0.017 m/s; the stop of the ramp leaves a seiche of level amplitude about u sqrt(h / g) = 5 mm,
+    which nothing damps."""
     grid, _ = cases.channel("aligned", 100.0, 20)
     z = np.zeros(grid.shape)
     solver = FlowSolver(grid, z, 0.0, FlowParams(order=2),
                         {"xi_max": BoundarySpec.fixed_stage(hydrograph=((0.0, 1.0), (600.0, 1.1)))})
     solver.set_state(np.full(grid.shape, 1.0), 0 * z, 0 * z)
-    cases.run_until(solver, 300.0)
-    assert abs(np.mean(solver.get_state()["z_s"]) - 1.05) < 2e-3
-    cases.run_until(solver, 1500.0)
-    state = solver.get_state()
-    assert np.max(np.abs(state["z_s"] - 1.1)) < 1e-4
-    assert np.max(np.abs(state["u"])) < 1e-3
+    ramp_speed = 100.0 * (0.1 / 600.0) / 1.0
+    seiche = ramp_speed * np.sqrt(1.0 / cases.exact.G)
+    for t, level in ((300.0, 1.05), (1500.0, 1.1), (3000.0, 1.1)):
+        cases.run_until(solver, t)
+        state = solver.get_state()
+        assert abs(np.mean(state["z_s"]) - level) < seiche
+        assert np.max(np.abs(state["u"])) < 2.0 * ramp_speed
 
 
 def test_a_frictionless_scene_is_accepted(tmp_path):
