@@ -8,8 +8,9 @@ is the contravariant flux (U h / J, U Q^xi / J, ...) integrated over one cell in
 
 Bed slope source: the hydrostatic reconstruction of Audusse et al. (2004) (well-balanced, positive);
 at second order with their centred source term, written per face so that a cell at rest gets exactly
-zero (see ``_interior_flux``). Sources of Eqs. 14-17 are semi-implicit and applied once per step after
-the transport; the log reaction F_w is explicit and exact.
+zero (see ``_interior_flux``). Resistances of Eqs. 14-17 are semi-implicit inside every stage (a
+steady state is a fixed point whatever dt, sources.py); the log reaction F_w is explicit and exact,
+once per step.
 
 One stage is one kernel of three top-level loops (xi-face fluxes, eta-face fluxes, cell update with
 sources) plus one serial loop over the boundary sections; order 1 is one stage per step, order 2 two
@@ -581,21 +582,22 @@ class FlowSolver:
     def _outflow_face_state(self, side: ti.template(), ic, jc, h, u, v, z_in, z_face, normal):
         """(h, u, v) at the boundary face for FREE, STAGE and NORMAL_DEPTH, from the inside centre.
 
-        FREE: the inside depth and velocity on the face bed (zero gradient of depth and velocity).
+        FREE: the inside depth and velocity extrapolated linearly to the face (``_extrapolated_to_face``):
+        exact for uniform flow on a linear bed, and still water keeps its level.
         STAGE and NORMAL_DEPTH, a characteristic condition: where the outgoing normal velocity u_n is
         below the wave speed c (subcritical outflow, or inflow), the level is imposed at the face,
         h_b = level - z_face, and the outgoing Riemann invariant u_n + 2 c of the inside flow at the
         face (``_extrapolated_to_face``) is kept, u_n,b = u_n + 2 (c - sqrt(g h_b)), with its
         tangential velocity; where u_n >= c every characteristic leaves and the side is FREE.
         NORMAL_DEPTH's level is the normal depth of each strip above its face bed."""
-        h_b, u_b, v_b = h, u, v
+        h_x, u_x, v_x = self._extrapolated_to_face(side, ic, jc, h, u, v)
+        h_b, u_b, v_b = h_x, u_x, v_x
         if ti.static(self.kinds[side] != BoundaryKind.FREE):
             g = self.params.g
             level = self.side_value[side]
             if ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):
                 level += z_face - z_in  # side_value: the level over the inside cells' beds
             outward = -INWARD_SIGN[side] * normal
-            h_x, u_x, v_x = self._extrapolated_to_face(side, ic, jc, h, u, v)
             un = u_x * outward[0] + v_x * outward[1]
             c = ti.sqrt(g * h_x)
             if un < c:
@@ -615,8 +617,8 @@ class FlowSolver:
             h_next = self.h[ic + di, jc + dj]
             if h > self.params.h_dry and h_next > self.params.h_dry:
                 u_next, v_next = self._velocity(h_next, self.hu[ic + di, jc + dj], self.hv[ic + di, jc + dj])
-                h_x = ti.max(0.0, 1.5 * h - 0.5 * h_next)
-                u_x, v_x = 1.5 * u - 0.5 * u_next, 1.5 * v - 0.5 * v_next
+                h_x = ti.max(0.0, h + 0.5 * (h - h_next))   # equal neighbours give h exactly (rest)
+                u_x, v_x = u + 0.5 * (u - u_next), v + 0.5 * (v - v_next)
         return h_x, u_x, v_x
 
     @ti.func

@@ -176,9 +176,8 @@ def jump_position(s, h, x_jump, q, h_out) -> float:
 
 
 def run_steady(solver, t_end: float) -> None:
-    """Full stable_dt steps until t >= t_end. (run_until shortens its last step to land on t_end; with
-    friction applied after the transport the discrete steady state depends on dt, and a shortened step
-    shows an imbalance of O(dt) (1e-4 in the Manning case) at a state that is steady to round-off.)"""
+    """Full stable_dt steps until t >= t_end (the step a steady run takes; run_until would shorten its
+    last one to land on t_end)."""
     while solver.time < t_end:
         solver.step(solver.stable_dt())
 

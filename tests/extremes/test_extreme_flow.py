@@ -62,15 +62,14 @@ def test_uniform_flow_conserves_volume_and_its_energy_does_not_grow(uniform_run)
     assert abs(r["volume_error"]) < VOLUME_TOLERANCE
     assert r["clipped"] == 0.0
     assert_sane(r["flow"])
-    # steady flow: the kinetic energy can only lose the split-friction deficit (below); it never
-    # grows above its normal-flow value (measured: it falls by at most 1.6e-5, 5.9e-3, 1.5e-2 at Fr 0.1, 1, 3)
+    # steady flow: the kinetic energy never grows above its normal-flow value, nor falls far below it
     assert r["kinetic"].max() <= r["ke0"] * (1.0 + 1e-6)
     assert r["kinetic"].min() >= 0.9 * r["ke0"]
 
 
 def test_uniform_flow_keeps_the_normal_depth(uniform_run):
     """Order 2 is exact for uniform flow on a linear bed (docs/validation.md: 0.025 % of h_n); what is left
-    is first order in dt (the split friction, next test): at Fr 3 on the 1/20 slope the worst (inlet)
+    is the boundary cells: at Fr 3 on the 1/20 slope the worst (inlet)
     cell is 1.0e-3 off at ds = 10 m, 4.2e-4 at the 5 m used here. 1e-3 is the bound of
     tests/flow/test_validation_manning.py for max |h/h_n - 1|. (The inflow ghost's depth floor is
     0.25 h_c, below h_n up to Fr 8; a floor of 0.5 h_c exceeds h_n at Fr 3 and sets the inlet cells 3 %
@@ -80,18 +79,14 @@ def test_uniform_flow_keeps_the_normal_depth(uniform_run):
     assert deviation.max() < 1e-3, deviation.max(axis=1)
 
 
-def test_uniform_flow_carries_its_discharge_within_the_splitting_error(uniform_run):
-    """The first SSP-RK2 stage runs without friction (sources are applied at the last stage) and gains
-    g h S dt of discharge, so the faces carry the mean of the two stages, hu + g h S dt / 2: in steady
-    state the stored cell discharge sits below the inflow q by g h S dt / (2 q) relative (first order in
-    dt; measured 0.98-1.04 of it). The worst cell (boundary cells, what is left of the transient) within
-    twice that (measured 1.07-1.6)."""
+def test_uniform_flow_carries_its_discharge_exactly(uniform_run):
+    """Friction is semi-implicit inside each SSP-RK2 stage with the stage's starting speed, so the
+    uniform flow is a fixed point of both stages: the stored discharge is the inflow q to round-off
+    (with friction applied once after the transport it sat below q by g h S dt / (2 q), up to 0.7 %
+    at Fr 3)."""
     r = uniform_run
-    splitting = G * r["depth"] * r["slope"] * r["dt"] / (2.0 * r["q"])
     error = np.abs(r["state"]["hu"] / r["q"] - 1.0).max()
-    deficit = 1.0 - r["state"]["hu"].mean() / r["q"]
-    assert 0.8 * splitting < deficit < 1.2 * splitting, (deficit, splitting)  # it is this deficit
-    assert error < 2.0 * splitting, (error, splitting)  # boundary cells and the transient: twice it
+    assert error < 1e-9, error
     assert np.abs(r["state"]["hv"]).max() < 1e-9 * r["q"]  # nothing turns across a straight channel
 
 

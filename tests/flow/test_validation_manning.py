@@ -6,7 +6,7 @@ Theory for the bounds (measured values in docs/validation.md, n = 25, dx = 16 m,
 dz = 0.016 m, dz / h_n = 1.7 %):
 - order 2 is exact for uniform flow on a linear bed (linear reconstruction of h and z_s, both sides of
   every face on the same face bed, hydrostatic reconstruction inactive); what remains is the depth
-  dependence of the split friction step and the outlet section: measured L1 = 0.025 % of h_n,
+  outlet section: measured L1 = 0.025 % of h_n,
   converging at ~1 (a boundary-cell error);
 - order 1 is not exact: the hydrostatic reconstruction sees the downstream cell shallower by dz at each
   face, an O(dz / h) = O(dx) consistency error (Audusse et al. 2004, their Sec. 4 on steep slopes),
