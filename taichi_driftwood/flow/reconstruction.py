@@ -1,9 +1,11 @@
 """Reconstruction of face values: MUSCL slopes in index space with a TVD limiter, and the hydrostatic
 reconstruction of Audusse, Bouchut, Bristeau, Klein and Perthame (2004, SIAM J. Sci. Comput. 25).
 
-Reconstructed per cell: depth h, water level z_s = z_b + h, velocity (u, v); the bed at a face is
-z_s - h. Every limiter here keeps a face value between the two neighbouring cell values, so depths
-stay >= 0 and a shoreline at rest stays at rest.
+Reconstructed per cell: water level z_s = z_b + h, velocity (u, v) and, where the cell and its
+neighbours are wet, the bed alone (depth slope = level slope - bed slope while both face depths stay
+>= 0), else the depth h itself; the bed at a face is z_s - h (solver._face_values). Every limiter here
+keeps a face value between the two neighbouring cell values, so depths stay >= 0 and a shoreline at
+rest stays at rest.
 """
 
 import taichi as ti

@@ -429,16 +429,46 @@ class FlowSolver:
         return value
 
     @ti.func
+    def _neighbour_bed(self, i, j, di: ti.template(), dj: ti.template(), step: ti.template()):
+        """Bed [m] of the cell step * (di, dj) away from (i, j), or of the ghost beyond the side."""
+        ni, nj = i + step * di, j + step * dj
+        z = 0.0
+        if 0 <= ni < self.ni and 0 <= nj < self.nj:
+            z = self.z_bed[ni, nj]
+        else:
+            z = self._ghost_value(ti.static(SIDE_OF_STEP[(di, dj, step)]), j if ti.static(di == 1) else i)[4]
+        return z
+
+    @ti.func
     def _face_values(self, i, j, di: ti.template(), dj: ti.template(), toward: ti.template()):
         """(h, z_s, u, v) of cell (i, j) at its face in direction toward * (di, dj), the bed there, the
         water-level change from the centre to that face, and the centre depth. At second order MUSCL
-        with the limiter, the ghost state standing in for a missing neighbour."""
+        with the limiter, the ghost state standing in for a missing neighbour.
+
+        The level z_s and the velocity are limited; the bed is limited alone (its slope depends on
+        the bed only), and where the cell and both neighbours are wet the depth slope is the
+        difference, h' = z_s' - z_b', as long as both face depths stay >= 0 (|h'| <= 2 h); elsewhere
+        (shorelines) h is limited itself, which keeps the face depths between the neighbours' and so
+        >= 0. Limiting h and z_s separately everywhere would make the face bed z_s,face - h_face of
+        the two sides of a face differ wherever the two limiters pick different one-sided
+        differences, and the hydrostatic reconstruction's max of the two would switch with the
+        state: on MacDonald's subcritical profile (Fr up to 0.99) minmod then never settled at 200
+        cells (a residual of 1e-3 m at the inflection of h) and the error fell at order 1.5."""
         centre = self._primitive(i, j)
         face = centre
         z_face = self.z_bed[i, j]
         if ti.static(self.second_order):
-            slope = limited_slope(centre - self._neighbour_primitive(i, j, di, dj, -1),
-                                  self._neighbour_primitive(i, j, di, dj, 1) - centre, self.params.limiter)
+            back = self._neighbour_primitive(i, j, di, dj, -1)
+            forward = self._neighbour_primitive(i, j, di, dj, 1)
+            slope = limited_slope(centre - back, forward - centre, self.params.limiter)
+            h_dry = self.params.h_dry
+            if centre[0] > h_dry and back[0] > h_dry and forward[0] > h_dry:
+                z_centre = self.z_bed[i, j]
+                bed_slope = limited_slope(z_centre - self._neighbour_bed(i, j, di, dj, -1),
+                                          self._neighbour_bed(i, j, di, dj, 1) - z_centre, self.params.limiter)
+                depth_slope = slope[1] - bed_slope
+                if ti.abs(depth_slope) <= 2.0 * centre[0]:
+                    slope[0] = depth_slope
             face = centre + 0.5 * toward * slope
             z_face = face[1] - face[0]
         return face, z_face, face[1] - centre[1], centre[0]
