@@ -35,11 +35,13 @@ def table(name: str, case: Case, results) -> str:
     head = ["grid", "order", "n", "error", "measured order"] + extras
     lines = [f"### {name}", "", f"Error norm: {case.norm}.", "", "| " + " | ".join(head) + " |",
              "|" + "---|" * len(head)]
-    for (kind, order), runs in results.items():
+    for config, runs in results.items():
+        kind, order = config[:2]
         ns, errors = [n for n, _ in runs], [o.error for _, o in runs]
         p = [""] + [f"{v:.2f}" if np.isfinite(v) else "-" for v in measured_orders(ns, errors)]
         for (n, o), pk in zip(runs, p):
-            cells = [kind, str(order), str(n), f"{o.error:.3e}", pk] + [_fmt(o.extra.get(k)) for k in extras]
+            label = f"{order} ({config[2]})" if len(config) > 2 else str(order)
+            cells = [kind, label, str(n), f"{o.error:.3e}", pk] + [_fmt(o.extra.get(k)) for k in extras]
             lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -66,9 +68,12 @@ def figure(name: str, case: Case, results, path: Path) -> None:
         left.plot(o.s, o.h, style, ms=3, mfc="none", label=f"order {order}, n = {n_fine}")
     left.set(xlabel=case.profile_label, ylabel="h or z_s [m]", title=f"{name}: {kind0} grid")
     left.legend(fontsize=8)
-    for (kind, order), runs in results.items():
+    for config, runs in results.items():
+        kind, order = config[:2]
         ns, errors = np.array([n for n, _ in runs]), np.array([o.error for _, o in runs])
-        right.loglog(ns, np.maximum(errors, 1e-17), "-o" if order == 1 else "-s", ms=4, label=f"{kind}, order {order}")
+        limiter = f" {config[2]}" if len(config) > 2 else ""
+        right.loglog(ns, np.maximum(errors, 1e-17), "-o" if order == 1 else "-s", ms=4,
+                     label=f"{kind}, order {order}{limiter}")
     ns = np.array([n for n, _ in first], float)
     e0 = max(o.error for runs in results.values() for _, o in runs[:1])
     if e0 > 1e-12:
@@ -120,6 +125,8 @@ Exact solutions: `taichi_driftwood/validation/exact.py`; cases: `taichi_driftwoo
 *rotated* = the same channel heading 30 degrees; *perturbed* = rotated and with the interior nodes
 moved smoothly by up to 0.2 cell (`grid.perturbed`: non-orthogonal, non-uniform). 1-D problems use 4
 square cells across with slip walls. Measured order p = log(e_k / e_k+1) / log(n_k+1 / n_k).
+Order "2 (mc)", "2 (van_leer)": that limiter; minmod otherwise. *residual*: the largest change of h
+over the last 100 s of a steady run [m].
 
 """
 

@@ -227,7 +227,8 @@ MACDONALD_T_END = 1500.0  # [s]
 RESIDUAL_INTERVAL = 100.0  # [s]
 
 
-def macdonald(n: int, order: int, grid_kind: str = "aligned", regime: str = "subcritical") -> Outcome:
+def macdonald(n: int, order: int, grid_kind: str = "aligned", regime: str = "subcritical",
+              limiter: str = "minmod") -> Outcome:
     """MacDonald's steady profile (L = 1000 m, q = 2 m2/s, Manning friction, bed derived from h(x)):
     subcritical (inflow discharge, stage outlet), supercritical (inflow discharge and level, stage
     outlet set at the bed, which the supercritical outflow must ignore) or transcritical (inflow
@@ -243,7 +244,7 @@ def macdonald(n: int, order: int, grid_kind: str = "aligned", regime: str = "sub
     h_in, h_out = (float(m.depth(np.array(x))[0]) for x in (0.0, m.length))
     inflow = BoundarySpec.inflow(m.q * width, stage=z_in + h_in if regime == "supercritical" else None)
     outlet = BoundarySpec.fixed_stage(z_out + h_out if regime == "subcritical" else z_out)
-    solver = FlowSolver(grid, z, m.manning, params(order), {"xi_min": inflow, "xi_max": outlet})
+    solver = FlowSolver(grid, z, m.manning, params(order, limiter=limiter), {"xi_min": inflow, "xi_max": outlet})
     solver.set_state(h_ex, m.q / h_ex * axis[0], m.q / h_ex * axis[1])
     run_steady(solver, MACDONALD_T_END - RESIDUAL_INTERVAL)
     h_before = solver.get_state()["h"]
@@ -254,16 +255,16 @@ def macdonald(n: int, order: int, grid_kind: str = "aligned", regime: str = "sub
                     "max |h/h_ex - 1|": float(np.max(np.abs(h / h_ex - 1.0)))})
 
 
-def macdonald_subcritical(n, order, grid_kind="aligned"):
-    return macdonald(n, order, grid_kind, "subcritical")
+def macdonald_subcritical(n, order, grid_kind="aligned", limiter="minmod"):
+    return macdonald(n, order, grid_kind, "subcritical", limiter)
 
 
-def macdonald_supercritical(n, order, grid_kind="aligned"):
-    return macdonald(n, order, grid_kind, "supercritical")
+def macdonald_supercritical(n, order, grid_kind="aligned", limiter="minmod"):
+    return macdonald(n, order, grid_kind, "supercritical", limiter)
 
 
-def macdonald_transcritical(n, order, grid_kind="aligned"):
-    return macdonald(n, order, grid_kind, "transcritical")
+def macdonald_transcritical(n, order, grid_kind="aligned", limiter="minmod"):
+    return macdonald(n, order, grid_kind, "transcritical", limiter)
 
 
 THACKER = exact.ThackerPlanar()
@@ -328,6 +329,7 @@ def bend_superelevation(nj: int, order: int, grid_kind: str = "aligned") -> Outc
 # --- the study: resolutions and measured orders ----------------------------------------------------------
 
 STANDARD = (("aligned", 1), ("aligned", 2), ("perturbed", 2))  # (grid kind, order) runs of a case (rotated: tests)
+EVERY_LIMITER = STANDARD + (("aligned", 2, "mc"), ("aligned", 2, "van_leer"))  # (grid kind, order, limiter): minmod otherwise
 
 
 @dataclass(frozen=True)
@@ -335,7 +337,7 @@ class Case:
     run: object  # case(n, order, grid_kind) -> Outcome
     resolutions: tuple[int, ...]  # n: cells along the channel (bend: across; Thacker: per side)
     norm: str  # what Outcome.error measures
-    configs: tuple[tuple[str, int], ...] = STANDARD
+    configs: tuple[tuple, ...] = STANDARD  # (grid kind, order) or (grid kind, order, limiter)
     profile_label: str = "s [m]"
     quick: tuple[int, ...] = ()  # resolutions for --quick
 
@@ -349,11 +351,11 @@ CASES = {
     "bump_transcritical_jump": Case(bump_transcritical_jump, (25, 50, 100), "L1 of h [m], steady",
                                     quick=(25, 50, 100)),
     "manning_uniform": Case(manning_uniform, (25, 50, 100), "L1 of h - h_n [m], steady", quick=(25, 50, 100)),
-    "macdonald_subcritical": Case(macdonald_subcritical, (50, 100, 200), "L1 of h [m], steady (Manning)",
+    "macdonald_subcritical": Case(macdonald_subcritical, (50, 100, 200), "L1 of h [m], steady (Manning)", EVERY_LIMITER,
                                   quick=(50, 100, 200)),
-    "macdonald_supercritical": Case(macdonald_supercritical, (50, 100, 200), "L1 of h [m], steady (Manning)",
+    "macdonald_supercritical": Case(macdonald_supercritical, (50, 100, 200), "L1 of h [m], steady (Manning)", EVERY_LIMITER,
                                     quick=(50, 100, 200)),
-    "macdonald_transcritical": Case(macdonald_transcritical, (50, 100, 200), "L1 of h [m], steady (Manning)",
+    "macdonald_transcritical": Case(macdonald_transcritical, (50, 100, 200), "L1 of h [m], steady (Manning)", EVERY_LIMITER,
                                     quick=(50, 100, 200)),
     "thacker": Case(thacker, (25, 50, 100), "L1 of h [m] after one period",
                     (("aligned", 1), ("aligned", 2), ("perturbed", 2)), profile_label="x [m] (row y = 2 m)",
@@ -376,6 +378,12 @@ def measured_orders(ns, errors):
 
 
 def study(name: str, case: Case, quick: bool):
-    """Every configuration x resolution of one case: {(kind, order): [(n, Outcome), ...]}."""
+    """Every configuration x resolution of one case: {config: [(n, Outcome), ...]}, config = (kind, order)
+    or (kind, order, limiter)."""
     ns = case.quick if quick else case.resolutions
-    return {(kind, order): [(n, case.run(n, order, kind)) for n in ns] for kind, order in case.configs}
+    return {config: [(n, _run(case, n, config)) for n in ns] for config in case.configs}
+
+
+def _run(case: Case, n: int, config: tuple) -> Outcome:
+    kind, order, *limiter = config
+    return case.run(n, order, kind, *limiter)
