@@ -9,12 +9,14 @@ docs/validation.md, with one figure per case. Taichi must be initialised (runtim
 
 from __future__ import annotations
 
+import tempfile
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from ..flow import BoundarySpec, FlowParams, FlowSolver
-from ..grid import bend, perturbed, straight
+from ..grid import Grid, bend, perturbed, read_grid, straight, write_grid
 from . import exact
 
 FRICTIONLESS_N = 0.0  # [s/m^(1/3)] Manning n of the frictionless cases
@@ -267,6 +269,55 @@ def macdonald_transcritical(n, order, grid_kind="aligned", limiter="minmod"):
     return macdonald(n, order, grid_kind, "transcritical", limiter)
 
 
+WIDTH = exact.VaryingWidth()
+# [s]: from the 1-D profile the 2-D flow relaxes with an e-folding time of ~260 s (measured at n = 50:
+# residual 4e-7 m at 1500 s, 2e-11 m at 4000 s); 5000 s leaves it at round-off
+WIDTH_T_END = 5000.0
+WIDTH_CELLS_ACROSS = 4
+
+
+def contracting_grid_file(n: int, folder) -> str:
+    """Write the nodes of the contracting channel (n cells along, 4 across, boundary-fitted: the banks
+    are the eta-lines at y = +-B(x)/2) to ``folder``/contraction_<n>.npz (grid.write_grid) and return
+    its path: what ``grid.kind = "file"`` reads."""
+    x = np.linspace(0.0, WIDTH.length, n + 1)
+    fraction = np.linspace(-0.5, 0.5, WIDTH_CELLS_ACROSS + 1)
+    x_node = np.repeat(x[:, None], WIDTH_CELLS_ACROSS + 1, axis=1)
+    y_node = WIDTH.breadth(x)[0][:, None] * fraction[None, :]
+    path = Path(folder) / f"contraction_{n}.npz"
+    write_grid(path, Grid(x_node, y_node))
+    return str(path)
+
+
+def varying_width(n: int, order: int, grid_kind: str = "file", limiter: str = "minmod") -> Outcome:
+    """Subcritical flow with Manning friction through a smooth contraction (B = 20 m narrowing by 20 %,
+    S0 = 1e-3, n = 0.03, Q = 20 m3/s: Fr 0.30-0.39) on a boundary-fitted grid read from a file:
+    inflow discharge, the outlet's normal depth as stage; started from the exact profile; error = L1
+    of the cross-section-mean depth against exact.VaryingWidth [m]; extra: residual (as macdonald)."""
+    if grid_kind != "file":
+        raise ValueError(f"grid kind = {grid_kind!r}: the contraction is read from a file ('file')")
+    with tempfile.TemporaryDirectory() as folder:
+        grid = read_grid(contracting_grid_file(n, folder))
+    x = grid.x_cell
+    z = WIDTH.slope * (WIDTH.length - x)
+    h_ex = WIDTH.depth(x.mean(axis=1))
+    solver = FlowSolver(grid, z, WIDTH.manning, params(order, limiter=limiter),  # outlet face bed: z = 0
+                        {"xi_min": BoundarySpec.inflow(WIDTH.discharge), "xi_max": BoundarySpec.fixed_stage(WIDTH.h_outlet)})
+    width = grid.length_xiface.sum(axis=1)
+    speed = WIDTH.discharge / (0.5 * (width[:-1] + width[1:]) * h_ex)
+    solver.set_state(np.repeat(h_ex[:, None], grid.nj, axis=1), np.repeat(speed[:, None], grid.nj, axis=1),
+                     np.zeros(grid.shape))
+    run_steady(solver, WIDTH_T_END - RESIDUAL_INTERVAL)
+    h_before = solver.get_state()["h"]
+    run_steady(solver, WIDTH_T_END)
+    h = solver.get_state()["h"]
+    section = np.sum(h * grid.area_cell, axis=1) / np.sum(grid.area_cell, axis=1)  # cross-section mean
+    error = float(np.sum(np.abs(section - h_ex) * grid.area_cell.sum(axis=1)) / grid.total_area())
+    return Outcome(error, x.mean(axis=1), section, h_ex,
+                   {"residual": float(np.max(np.abs(h - h_before))), "imbalance": steady_imbalance(solver),
+                    "max |h/h_ex - 1|": float(np.max(np.abs(section / h_ex - 1.0)))})
+
+
 THACKER = exact.ThackerPlanar()
 BOX = 4.0  # [m] square basin, walls (never reached by the water)
 
@@ -357,6 +408,9 @@ CASES = {
                                     quick=(50, 100, 200)),
     "macdonald_transcritical": Case(macdonald_transcritical, (50, 100, 200), "L1 of h [m], steady (Manning)", EVERY_LIMITER,
                                     quick=(50, 100, 200)),
+    "varying_width": Case(varying_width, (50, 100, 200), "L1 of the section-mean h [m], steady (Manning)",
+                          (("file", 1), ("file", 2), ("file", 2, "mc"), ("file", 2, "van_leer")), "x [m]",
+                          quick=(50, 100, 200)),
     "thacker": Case(thacker, (25, 50, 100), "L1 of h [m] after one period",
                     (("aligned", 1), ("aligned", 2), ("perturbed", 2)), profile_label="x [m] (row y = 2 m)",
                     quick=(20, 40, 80)),

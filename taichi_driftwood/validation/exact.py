@@ -302,3 +302,54 @@ class MacDonald:
         part = 0.5 * (x - lo)[..., None] * np.sum(w * self.bed_slope(lo[..., None] + 0.5 * (x - lo)[..., None] * (1 + t)),
                                                   axis=-1, keepdims=True)
         return z_edges[k] - part[..., 0]
+
+
+# --- Steady flow with Manning friction in a channel of varying width ------------------------------------
+
+@dataclass(frozen=True)
+class VaryingWidth:
+    """A rectangular channel contracting smoothly, B(x) = B0 (1 - a exp(-((x - L/2) / w)^2)), on a
+    uniform bed slope S0 with Manning friction on the bed (slip banks, the depth-averaged model),
+    discharge Q. The cross-section-mean depth follows the gradually varied flow equation
+
+        dh/dx = (S0 - S_f + Q^2 B' / (g B^3 h^2)) / (1 - Fr^2),  S_f = n^2 (Q/B)^2 / h^(10/3),
+        Fr^2 = Q^2 / (g B^2 h^3),
+
+    integrated upstream from the outlet depth (subcritical) with scipy's solve_ivp (DOP853, rtol 1e-12).
+    It neglects the transverse velocity of the 2-D flow, of relative size (B'/2)^2 <= 7e-5 here
+    (a depth effect of ~1e-6 m): the floor under which a 2-D computation cannot converge to it."""
+
+    length: float = 1000.0
+    width: float = 20.0  # B0 [m]
+    contraction: float = 0.2  # a
+    half_length: float = 200.0  # w [m]
+    slope: float = 1e-3
+    manning: float = 0.03
+    discharge: float = 20.0  # Q [m3/s]
+    g: float = G
+
+    def breadth(self, x):
+        """B(x) [m] and dB/dx."""
+        r = (np.asarray(x, dtype=float) - 0.5 * self.length) / self.half_length
+        bump = self.contraction * np.exp(-r * r)
+        return self.width * (1.0 - bump), self.width * bump * 2.0 * r / self.half_length
+
+    @property
+    def h_outlet(self) -> float:
+        """The outlet depth: the normal depth of the unit discharge at the outlet's width."""
+        return normal_depth_wide(self.discharge / self.breadth(self.length)[0], self.slope, self.manning)
+
+    def slope_of_depth(self, x, h):
+        b, db = self.breadth(x)
+        q = self.discharge / b
+        froude2 = q * q / (self.g * h**3)
+        return (self.slope - friction_slope(q, h, self.manning) + q * q * db / (self.g * b * h * h)) / (1.0 - froude2)
+
+    def depth(self, x):
+        """Cross-section-mean depth h(x) [m] at the points x (any order)."""
+        from scipy.integrate import solve_ivp
+        x = np.asarray(x, dtype=float)
+        points, inverse = np.unique(x, return_inverse=True)  # rising; integrated from the outlet down
+        sol = solve_ivp(lambda s, h: self.slope_of_depth(s, h), (self.length, min(0.0, points[0])),
+                        [self.h_outlet], method="DOP853", rtol=1e-12, atol=1e-14, t_eval=points[::-1])
+        return sol.y[0][::-1][inverse].reshape(x.shape)
