@@ -15,7 +15,7 @@ from ..site import Site, pier_width_cell, read_cell_array, tree_density_cell
 def flow_params(scene) -> FlowParams:
     f = scene.flow
     return FlowParams(order=f.order, courant=f.courant, limiter=f.limiter, h_dry=f.h_dry, turbulence=f.turbulence,
-                      max_halvings=f.max_halvings)
+                      max_halvings=f.max_halvings, bank_friction=scene.bed.bank_friction)
 
 
 def boundary_specs(scene) -> dict[str, BoundarySpec]:

@@ -139,6 +139,9 @@ class BedConfig:
     file: str | None = key(None, doc="bed from an .npz/.h5 array z_bed (or z_b) of shape (ni, nj) instead of slope "
                                      "and bars; relative to the scene file")
     manning: float = key(0.03, doc="Manning roughness n, uniform (0: frictionless)", unit="s/m^(1/3)", ge=0, le=0.5)
+    bank_friction: bool = key(False, doc="Manning friction on the banks too: the bed shear takes the hydraulic radius "
+                                         "R = A/P of each cross-section, P the wetted bed width plus the depth at each "
+                                         "wall bank (flumes, narrow channels); false: R = h (a wide channel)")
     manning_file: str | None = key(None, doc="Manning n per cell from an .npz/.h5 array manning (or n) of shape "
                                              "(ni, nj), n >= 0 (0: frictionless); replaces bed.manning")
 

@@ -25,6 +25,7 @@ class FlowParams:
     kappa: float = 0.41  # von Karman constant of the eddy viscosity
     dt_max: float = 10.0  # [s] stable_dt() when no wave moves at all (dry or still water, no inflow)
     max_halvings: int = 0  # step(dt) above courant_limit: retry in 2, 4, ... 2^max_halvings steps (0: raise)
+    bank_friction: bool = False  # Manning shear with the section's hydraulic radius A/P, P with the wall banks
 
     def __post_init__(self):
         object.__setattr__(self, "order", _coerce(Order, self.order, "order"))
@@ -33,6 +34,8 @@ class FlowParams:
         for name, low in (("g", 0.0), ("courant", 0.0), ("h_dry", 0.0), ("rho", 0.0), ("kappa", 0.0), ("dt_max", 0.0)):
             if not getattr(self, name) > low:
                 raise ValueError(f"FlowParams.{name} = {getattr(self, name)}: must be > {low}")
+        if not isinstance(self.bank_friction, bool):
+            raise ValueError(f"FlowParams.bank_friction = {self.bank_friction!r}: allowed values are True, False")
         if not (isinstance(self.max_halvings, int) and 0 <= self.max_halvings <= 20):
             raise ValueError(f"FlowParams.max_halvings = {self.max_halvings}: allowed 0 <= max_halvings <= 20")
         if not self.courant <= self.courant_limit:

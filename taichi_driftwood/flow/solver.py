@@ -31,8 +31,8 @@ from .diagnostics import DIAG_CLIPPED, DIAG_COURANT, DIAG_SIDE_FLUX, DIAG_SIZE, 
 from .params import FlowDrag, FlowParams, Order, Turbulence
 from .reconstruction import hydrostatic_depths, limited_slope
 from .riemann import hllc_flux, physical_flux, wall_flux
-from .sources import (eddy_viscosity, implicit_resistance, manning_resistance, pier_resistance,
-                      vegetation_resistance)
+from .sources import (eddy_viscosity, implicit_resistance, manning_resistance, manning_resistance_radius,
+                      pier_resistance, vegetation_resistance)
 
 XI_MIN, XI_MAX, ETA_MIN, ETA_MAX = range(4)  # side indices, in SIDES order
 INWARD_SIGN = (1.0, -1.0, 1.0, -1.0)  # face normal (towards +i or +j) . inward normal, per side
@@ -103,6 +103,8 @@ class FlowSolver:
         self.has_trees = self.drag.has_trees
         self.has_turbulence = self.params.turbulence is Turbulence.ZERO_EQUATION
         self.second_order = self.params.order is Order.SECOND
+        self.bank_friction = self.params.bank_friction
+        self.wall_banks = (self.kinds[ETA_MIN] == BoundaryKind.WALL, self.kinds[ETA_MAX] == BoundaryKind.WALL)
         self.serial = runtime.serial_loops(ni * nj)   # the kernels' loops on the calling thread (small grids)
 
         # All fields are allocated before any is filled: Taichi puts fields allocated between two
@@ -148,6 +150,9 @@ class FlowSolver:
         self.side_value = ti.field(float, len(SIDES))  # INFLOW: Q / sum(K L) [1/m]; NORMAL_DEPTH, STAGE: level [m] (set by every kernel)
         self.ghost_xiface = ti.Vector.field(GHOST_SIZE, float, (2, nj))  # beyond xi_min, xi_max
         self.ghost_etaface = ti.Vector.field(GHOST_SIZE, float, (ni, 2))  # beyond eta_min, eta_max
+        if self.bank_friction:
+            self.radius_section = ti.field(float, ni)  # hydraulic radius A / P of each xi-section [m]
+            self.width_cell = self._new(0.5 * (grid.length_xiface[:-1] + grid.length_xiface[1:]))  # across [m]
         self.step_diag = ti.field(float, DIAG_SIZE)
         self.max_rate = ti.field(float, ())
         for field, array in self._pending:
@@ -310,6 +315,10 @@ class FlowSolver:
         ti.loop_config(serialize=self.serial)
         for k in range(self.max_faces_per_side):
             self._store_ghosts(k)
+        if ti.static(self.bank_friction):
+            ti.loop_config(serialize=self.serial)
+            for i in range(self.ni):
+                self._hydraulic_radius(i)
         ti.loop_config(serialize=self.serial)
         for i, j in ti.ndrange(self.ni + 1, self.nj):   # flux_xiface
             if i == 0:
@@ -391,9 +400,32 @@ class FlowSolver:
         self.h[i, j], self.hu[i, j], self.hv[i, j] = h_new, hu_new, hv_new
 
     @ti.func
+    def _hydraulic_radius(self, i):
+        """R = A / P of xi-section i at the stage's start [m]: A = sum_j h_j w_j over the cells across,
+        P = the wetted bed width sum_j w_j (wet cells) plus the depth at each bank that is a wall."""
+        area, perimeter = 0.0, 0.0
+        for j in range(self.nj):
+            h = self.h[i, j]
+            if h > self.params.h_dry:
+                area += h * self.width_cell[i, j]
+                perimeter += self.width_cell[i, j]
+        if ti.static(self.wall_banks[0]):
+            perimeter += self.h[i, 0]
+        if ti.static(self.wall_banks[1]):
+            perimeter += self.h[i, self.nj - 1]
+        self.radius_section[i] = area / perimeter if perimeter > 0.0 else 0.0
+
+    @ti.func
     def _resistance(self, i, j, h):
-        """K of d(hu)/dt = -K |u| u: bed friction (Eq. 14) + trees and piers (Eq. 17) where present."""
-        resistance = manning_resistance(h, self.manning[i, j], self.params.g)
+        """K of d(hu)/dt = -K |u| u: bed friction (Eq. 14, with the section's hydraulic radius under
+        bank_friction) + trees and piers (Eq. 17) where present."""
+        resistance = 0.0
+        if ti.static(self.bank_friction):
+            radius = self.radius_section[i]
+            resistance = manning_resistance_radius(h, radius, self.manning[i, j], self.params.g) if radius > 0.0 \
+                else manning_resistance(h, self.manning[i, j], self.params.g)
+        else:
+            resistance = manning_resistance(h, self.manning[i, j], self.params.g)
         if ti.static(self.has_trees):
             resistance += vegetation_resistance(h, self.tree_density_cell[i, j], self.drag.C_Dv)
         if ti.static(self.has_piers):

@@ -8,6 +8,7 @@ reversing it however small the depth, and a discrete steady state (transport bal
 that state) is a fixed point of every stage whatever dt (Chertock, Cui, Kurganov and Wu 2015, Int. J.
 Numer. Meth. Fluids 78, their semi-implicit friction). K collects
     g n^2 / h^(1/3)          Manning bed shear, tau_b / rho = g n^2 |u| u / h^(1/3)      (14)
+    g n^2 h / R^(4/3)         the same with bank friction: R = A / P of the cross-section
     C_Dv lambda h / 2         emergent trees,    F_v / rho = C_Dv lambda h |u| u / 2      (17)
     C_Db D h / (2 A_f)        bridge piers,      F_b / rho = C_Db (h D / A_f) |u| u / 2   (17)
 """
@@ -19,6 +20,13 @@ import taichi as ti
 def manning_resistance(h, manning, g):
     """K of the Manning bed shear: g n^2 / h^(1/3)."""
     return g * manning * manning / h ** (1.0 / 3.0)
+
+
+@ti.func
+def manning_resistance_radius(h, radius, manning, g):
+    """K of the Manning shear with the hydraulic radius R of the section instead of the depth (friction
+    on the banks too): d(hu)/dt = -g h S_f with S_f = n^2 |u| u / R^(4/3), so K = g n^2 h / R^(4/3)."""
+    return g * manning * manning * h / radius ** (4.0 / 3.0)
 
 
 @ti.func

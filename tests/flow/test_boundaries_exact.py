@@ -16,6 +16,7 @@ import pytest
 from taichi_driftwood.build import validate
 from taichi_driftwood.config import Scene, find_scene
 from taichi_driftwood.flow import BoundarySpec, FlowParams, FlowSolver
+from taichi_driftwood.grid import straight
 from taichi_driftwood.validation import cases
 
 SUB = {"length": 400.0, "slope": 1e-3, "n": 0.03, "q": 1.0, "cells": 25, "t_end": 1500.0}   # Fr = 0.33
@@ -89,3 +90,27 @@ def test_a_frictionless_scene_is_accepted(tmp_path):
     del raw["bed"]["manning"]
     raw["bed"]["manning_file"] = "n.npz"
     assert np.all(validate(Scene.from_dict(raw, base_dir=tmp_path)).manning == 0.0)
+
+
+FLUME = {"length": 20.0, "width": 0.5, "slope": 1e-3, "n": 0.012, "discharge": 0.05, "cells": 40, "t_end": 200.0}
+
+
+@pytest.mark.parametrize("bank_friction", [False, True])
+def test_a_narrow_flume_has_the_normal_depth_of_its_hydraulic_radius(bank_friction):
+    """Uniform flow in a flume 0.5 m wide (Q = 50 l/s, S = 1e-3, n = 0.012): with bank_friction the
+    Manning shear takes R = A / P = B h / (B + 2 h) and the flow keeps the normal depth of the
+    rectangular section, Q = A R^(2/3) S^(1/2) / n (exact.normal_depth_rectangular, 0.173 m, 23 %
+    deeper than the wide-channel 0.140 m); without it, the wide-channel depth."""
+    p = FLUME
+    grid = straight(p["length"], p["width"], p["cells"], 4)
+    x = grid.x_cell
+    z = p["slope"] * (p["length"] - x)
+    if bank_friction:
+        h_n = cases.exact.normal_depth_rectangular(p["discharge"], p["width"], p["slope"], p["n"])
+    else:
+        h_n = cases.exact.normal_depth_wide(p["discharge"] / p["width"], p["slope"], p["n"])
+    solver = FlowSolver(grid, z, p["n"], FlowParams(order=2, bank_friction=bank_friction),
+                        {"xi_min": BoundarySpec.inflow(p["discharge"]), "xi_max": BoundarySpec.fixed_stage(h_n)})
+    solver.set_state(np.full(grid.shape, h_n), np.full(grid.shape, p["discharge"] / (p["width"] * h_n)), 0 * z)
+    cases.run_steady(solver, p["t_end"])
+    assert np.max(np.abs(solver.get_state()["h"] / h_n - 1.0)) < 1e-6  # exact at order 2 (linear bed)
