@@ -12,9 +12,11 @@ zero (see ``_interior_flux``). Resistances of Eqs. 14-17 are semi-implicit insid
 steady state is a fixed point whatever dt, sources.py); the log reaction F_w is explicit and exact,
 once per step.
 
-One stage is one kernel of three top-level loops (xi-face fluxes, eta-face fluxes, cell update with
-sources) plus one serial loop over the boundary sections; order 1 is one stage per step, order 2 two
-(SSP-RK2, Heun). Per step the host reads back one small diagnostics field.
+One stage is one kernel of top-level loops (boundary sections, ghosts, xi-face fluxes, eta-face
+fluxes, cell update with sources); order 1 is one stage per step, order 2 two (SSP-RK2, Heun). On
+grids whose loops run serialized (runtime.serial_loops) the whole step is one kernel of one serial
+loop over the stages (``_serial_step``): one launch per step. Per step the host reads back one small
+diagnostics vector.
 """
 
 
@@ -264,11 +266,14 @@ class FlowSolver:
 
     def _advance(self, dt: float) -> None:
         """One step of dt: raises CourantError (state of its start restored) above the limit."""
-        if self.params.order is Order.FIRST:
-            diag = self._stage(dt, dt, self._discharges(self.time), 1, 1)
+        stages, weight = (1, dt) if self.params.order is Order.FIRST else (2, HEUN_WEIGHT * dt)
+        if self.serial:   # small grids: the whole step in one launch (the launch is most of its cost)
+            diag = self._serial_step(dt, weight, self._discharges(self.time), self._discharges(self.time + dt), stages)
+        elif stages == 1:
+            diag = self._stage(dt, weight, self._discharges(self.time), 1, 1)
         else:
-            self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time), 1, 0)
-            diag = self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time + dt), 0, 1)
+            self._stage(dt, weight, self._discharges(self.time), 1, 0)
+            diag = self._stage(dt, weight, self._discharges(self.time + dt), 0, 1)
         diag = diag.to_numpy()
         courant = float(diag[DIAG_COURANT])
         if not courant <= self.params.courant_limit:
@@ -321,26 +326,67 @@ class FlowSolver:
                 self._hydraulic_radius(i)
         ti.loop_config(serialize=self.serial)
         for i, j in ti.ndrange(self.ni + 1, self.nj):   # flux_xiface
-            if i == 0:
-                self.flux_xiface[i, j] = self._boundary_flux(XI_MIN, j, flux_weight)
-            elif i == self.ni:
-                self.flux_xiface[i, j] = self._boundary_flux(XI_MAX, j, flux_weight)
-            else:
-                self.flux_xiface[i, j] = self._interior_flux(i - 1, j, 1, 0, self.length_xiface[i, j],
-                                                             self.normal_xiface[i, j])
+            self.flux_xiface[i, j] = self._xiface_flux(i, j, flux_weight)
         ti.loop_config(serialize=self.serial)
         for i, j in ti.ndrange(self.ni, self.nj + 1):   # flux_etaface
-            if j == 0:
-                self.flux_etaface[i, j] = self._boundary_flux(ETA_MIN, i, flux_weight)
-            elif j == self.nj:
-                self.flux_etaface[i, j] = self._boundary_flux(ETA_MAX, i, flux_weight)
-            else:
-                self.flux_etaface[i, j] = self._interior_flux(i, j - 1, 0, 1, self.length_etaface[i, j],
-                                                              self.normal_etaface[i, j])
+            self.flux_etaface[i, j] = self._etaface_flux(i, j, flux_weight)
         ti.loop_config(serialize=self.serial)
         for i, j in ti.ndrange(self.ni, self.nj):
             self._update_cell(i, j, dt, first, last)
         return ti.Vector([self.step_diag[d] for d in ti.static(range(DIAG_SIZE))])
+
+    @ti.kernel
+    def _serial_step(self, dt: float, flux_weight: float, discharge_start: ti.types.vector(4, ti.f64),
+                     discharge_end: ti.types.vector(4, ti.f64), stages: ti.i32) -> ti.types.vector(DIAG_SIZE, ti.f64):
+        """The whole step (``stages`` stages of ``_stage``, the same loops in the same order) in one
+        serial loop on the calling thread: for grids of at most runtime.SERIAL_MAX_ITEMS cells, whose
+        loops run serialized anyway, one launch per step instead of one per stage."""
+        ti.loop_config(serialize=True)
+        for stage in range(stages):
+            first, last = stage == 0, stage == stages - 1
+            if first:
+                for d in range(DIAG_SIZE):
+                    self.step_diag[d] = 0.0
+            discharge = discharge_end
+            if first:
+                discharge = discharge_start
+            self._section_values(discharge)
+            for k in range(self.max_faces_per_side):
+                self._store_ghosts(k)
+            if ti.static(self.bank_friction):
+                for i in range(self.ni):
+                    self._hydraulic_radius(i)
+            for i, j in ti.ndrange(self.ni + 1, self.nj):   # flux_xiface
+                self.flux_xiface[i, j] = self._xiface_flux(i, j, flux_weight)
+            for i, j in ti.ndrange(self.ni, self.nj + 1):   # flux_etaface
+                self.flux_etaface[i, j] = self._etaface_flux(i, j, flux_weight)
+            for i, j in ti.ndrange(self.ni, self.nj):
+                self._update_cell(i, j, dt, first, last)
+        return ti.Vector([self.step_diag[d] for d in ti.static(range(DIAG_SIZE))])
+
+    @ti.func
+    def _xiface_flux(self, i, j, flux_weight):
+        """Flux through xi-face (i, j): a boundary face of xi_min / xi_max, or an interior one."""
+        flux = ti.Vector([0.0] * FLUX_SIZE)
+        if i == 0:
+            flux = self._boundary_flux(XI_MIN, j, flux_weight)
+        elif i == self.ni:
+            flux = self._boundary_flux(XI_MAX, j, flux_weight)
+        else:
+            flux = self._interior_flux(i - 1, j, 1, 0, self.length_xiface[i, j], self.normal_xiface[i, j])
+        return flux
+
+    @ti.func
+    def _etaface_flux(self, i, j, flux_weight):
+        """Flux through eta-face (i, j): a boundary face of eta_min / eta_max, or an interior one."""
+        flux = ti.Vector([0.0] * FLUX_SIZE)
+        if j == 0:
+            flux = self._boundary_flux(ETA_MIN, i, flux_weight)
+        elif j == self.nj:
+            flux = self._boundary_flux(ETA_MAX, i, flux_weight)
+        else:
+            flux = self._interior_flux(i, j - 1, 0, 1, self.length_etaface[i, j], self.normal_etaface[i, j])
+        return flux
 
     @ti.kernel
     def _measure_max_rate(self, discharge: ti.types.vector(4, ti.f64)) -> ti.f64:
