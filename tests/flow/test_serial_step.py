@@ -1,0 +1,34 @@
+"""On grids whose loops run serialized (runtime.serial_loops) a whole step is one kernel launch
+(FlowSolver._serial_step); it must compute exactly what the stage-per-launch path computes."""
+
+import numpy as np
+
+from taichi_driftwood import runtime
+from taichi_driftwood.flow import BoundarySpec, FlowParams, FlowSolver, initial
+from taichi_driftwood.grid import perturbed, sloping_bed, straight
+
+
+def _run(steps=20):
+    grid = perturbed(straight(40.0, 4.0, 20, 4), 0.1)
+    z = sloping_bed(grid, 0.002)
+    solver = FlowSolver(grid, z, 0.03, FlowParams(order=2, bank_friction=True),
+                        {"xi_min": BoundarySpec.inflow(hydrograph=((0.0, 0.5), (5.0, 2.0))),
+                         "xi_max": BoundarySpec.fixed_stage(0.4)})
+    solver.set_state(*initial.still_water(grid, z, 0.4))
+    dt = 0.5 * solver.stable_dt()
+    for _ in range(steps):
+        solver.step(dt)
+    return solver
+
+
+def test_one_launch_step_equals_the_stage_per_launch_step(monkeypatch):
+    serial = _run()
+    monkeypatch.setattr(runtime, "SERIAL_MAX_ITEMS", 0)  # the same grid with parallel loops, one launch per stage
+    parallel = _run()
+    assert serial.serial and not parallel.serial
+    a, b = serial.get_state(), parallel.get_state()
+    for key in ("h", "hu", "hv"):
+        np.testing.assert_array_equal(a[key], b[key])  # per-cell arithmetic is the same, in the same order
+    # the side fluxes are summed atomically: in another order with parallel loops
+    np.testing.assert_allclose(a["ledger"]["total_flux"], b["ledger"]["total_flux"], rtol=1e-12)
+    assert serial.max_courant == parallel.max_courant
