@@ -14,10 +14,10 @@ from taichi_driftwood.validation import cases
 @pytest.mark.parametrize("order", [1, 2])
 def test_subcritical_steady_profile_with_friction(order):
     outcome = cases.macdonald_subcritical(50, order)
-    # steady: order 2 settles to round-off (measured ~1e-12); order 1 is still decaying at 1500 s
+    # steady: order 2 settles to round-off (measured 1.8e-11); order 1 is still decaying at 1500 s
     # (measured 4.7e-9 m over the last 100 s)
     assert outcome.extra["residual"] < (1e-10 if order == 2 else 1e-8)
-    assert outcome.error < (1.5e-3 if order == 2 else 2.2e-2)  # measured 9.9e-4 and 1.45e-2
+    assert outcome.error < (6e-4 if order == 2 else 2.2e-2)  # measured 3.95e-4 and 1.45e-2
     if order == 2:
         first = cases.macdonald_subcritical(50, 1)
         assert outcome.error < 0.5 * first.error
