@@ -816,7 +816,16 @@ class FlowSolver:
                 ug_face, vg_face = 0.5 * (ug + centre[2]), 0.5 * (vg + centre[3])
             h_inside, h_ghost = hydrostatic_depths(face[1], z_face, level_g, z_g_face)
             if ti.static(self.kinds[side] == BoundaryKind.INFLOW_DISCHARGE):
-                flux = physical_flux(hg, ug, vg, normal[0], normal[1], g)  # mass flux q_j exactly
+                # mass flux q_j exactly; at second order, where the ghost carries the inside depth (no
+                # level imposed, no wetting floor), it stands at the inside's reconstructed face depth,
+                # so that the face pressure is the one the cell's other faces balance (still water on
+                # a bed rising from the inlet stays still)
+                h_flux = hg
+                if ti.static(self.second_order):
+                    if hg == self.h[ic, jc] and h_inside > self.params.h_dry:
+                        h_flux = h_inside
+                scale = hg / h_flux if h_flux > self.params.h_dry else 0.0
+                flux = physical_flux(h_flux, ug * scale, vg * scale, normal[0], normal[1], g)
             elif ti.static(side == XI_MIN or side == ETA_MIN):
                 flux = hllc_flux(h_ghost, ug_face, vg_face, h_inside, u, v, normal[0], normal[1], g)
             else:

@@ -1,5 +1,6 @@
 """On grids whose loops run serialized (runtime.serial_loops) a whole step is one kernel launch
-(FlowSolver._serial_step); it must compute exactly what the stage-per-launch path computes."""
+(FlowSolver._serial_step); it must compute what the stage-per-launch path computes (measured: equal
+but for an ulp or two of the depth scale in some cells after 20 steps: the kernels are compiled apart)."""
 
 import numpy as np
 
@@ -27,8 +28,8 @@ def test_one_launch_step_equals_the_stage_per_launch_step(monkeypatch):
     parallel = _run()
     assert serial.serial and not parallel.serial
     a, b = serial.get_state(), parallel.get_state()
-    for key in ("h", "hu", "hv"):
-        np.testing.assert_array_equal(a[key], b[key])  # per-cell arithmetic is the same, in the same order
+    for key in ("h", "hu", "hv"):  # the same arithmetic, compiled apart: equal to the last bit or two
+        np.testing.assert_allclose(a[key], b[key], rtol=1e-13, atol=1e-14)  # atol: ulps of the 0.4 m depth
     # the side fluxes are summed atomically: in another order with parallel loops
     np.testing.assert_allclose(a["ledger"]["total_flux"], b["ledger"]["total_flux"], rtol=1e-12)
-    assert serial.max_courant == parallel.max_courant
+    assert abs(serial.max_courant - parallel.max_courant) < 1e-13
