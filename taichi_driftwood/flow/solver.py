@@ -8,12 +8,15 @@ is the contravariant flux (U h / J, U Q^xi / J, ...) integrated over one cell in
 
 Bed slope source: the hydrostatic reconstruction of Audusse et al. (2004) (well-balanced, positive);
 at second order with their centred source term, written per face so that a cell at rest gets exactly
-zero (see ``_interior_flux``). Sources of Eqs. 14-17 are semi-implicit and applied once per step after
-the transport; the log reaction F_w is explicit and exact.
+zero (see ``_interior_flux``). Resistances of Eqs. 14-17 are semi-implicit inside every stage (a
+steady state is a fixed point whatever dt, sources.py); the log reaction F_w is explicit and exact,
+once per step.
 
-One stage is one kernel of three top-level loops (xi-face fluxes, eta-face fluxes, cell update with
-sources) plus one serial loop over the boundary sections; order 1 is one stage per step, order 2 two
-(SSP-RK2, Heun). Per step the host reads back one small diagnostics field.
+One stage is one kernel of top-level loops (boundary sections, ghosts, xi-face fluxes, eta-face
+fluxes, cell update with sources); order 1 is one stage per step, order 2 two (SSP-RK2, Heun). On
+grids whose loops run serialized (runtime.serial_loops) the whole step is one kernel of one serial
+loop over the stages (``_serial_step``): one launch per step. Per step the host reads back one small
+diagnostics vector.
 """
 
 
@@ -25,13 +28,13 @@ import taichi as ti
 from .. import runtime
 from ..grid import Grid
 from ..state import field_arrays, load_field_arrays
-from .boundaries import SIDES, BoundaryKind, BoundarySpec, complete, conveyance, critical_depth
+from .boundaries import SIDES, BoundaryKind, BoundarySpec, complete, conveyance, critical_depth, side_cells
 from .diagnostics import DIAG_CLIPPED, DIAG_COURANT, DIAG_SIDE_FLUX, DIAG_SIZE, VolumeLedger
 from .params import FlowDrag, FlowParams, Order, Turbulence
 from .reconstruction import hydrostatic_depths, limited_slope
 from .riemann import hllc_flux, physical_flux, wall_flux
-from .sources import (eddy_viscosity, implicit_resistance, manning_resistance, pier_resistance,
-                      vegetation_resistance)
+from .sources import (eddy_viscosity, implicit_resistance, manning_resistance, manning_resistance_radius,
+                      pier_resistance, vegetation_resistance)
 
 XI_MIN, XI_MAX, ETA_MIN, ETA_MAX = range(4)  # side indices, in SIDES order
 INWARD_SIGN = (1.0, -1.0, 1.0, -1.0)  # face normal (towards +i or +j) . inward normal, per side
@@ -96,12 +99,18 @@ class FlowSolver:
         self.max_faces_per_side = max(ni, nj)
         z_bed = _cell_array(z_bed, shape, "z_bed")
         manning = _cell_array(manning, shape, "manning")
-        if np.any(manning <= 0):
-            raise ValueError("manning: n must be > 0 s/m^(1/3) in every cell")
+        if np.any(manning < 0):
+            raise ValueError("manning: n must be >= 0 s/m^(1/3) in every cell (0: frictionless)")
+        for side, spec in zip(SIDES, self.boundaries):
+            if spec.kind is BoundaryKind.NORMAL_DEPTH and np.any(side_cells(manning, side) == 0):
+                raise ValueError(f"boundary {side}: normal_depth needs Manning n > 0 in the side's cells (n = 0 has "
+                                 f"no normal depth)")
         self.has_piers = self.drag.has_piers
         self.has_trees = self.drag.has_trees
         self.has_turbulence = self.params.turbulence is Turbulence.ZERO_EQUATION
         self.second_order = self.params.order is Order.SECOND
+        self.bank_friction = self.params.bank_friction
+        self.wall_banks = (self.kinds[ETA_MIN] == BoundaryKind.WALL, self.kinds[ETA_MAX] == BoundaryKind.WALL)
         self.serial = runtime.serial_loops(ni * nj)   # the kernels' loops on the calling thread (small grids)
 
         # All fields are allocated before any is filled: Taichi puts fields allocated between two
@@ -123,7 +132,9 @@ class FlowSolver:
             self.pier_width_cell = self._new(_cell_array(self.drag.pier_width_cell, shape, "pier_width_cell"))  # [m]
         if self.has_trees:
             self.tree_density_cell = self._new(_cell_array(self.drag.tree_density_cell, shape, "tree_density_cell"))  # [1/m]
-        self.side_constant = ti.field(float, len(SIDES))  # STAGE: level [m]; NORMAL_DEPTH: sqrt(slope)
+        self.inflow_level = tuple(spec.kind is BoundaryKind.INFLOW_DISCHARGE and spec.stage is not None
+                                  for spec in self.boundaries)  # a supercritical inflow's level is given
+        self.side_constant = ti.field(float, len(SIDES))  # INFLOW, STAGE: level [m]; NORMAL_DEPTH: sqrt(slope)
         self._pending.append((self.side_constant, np.array([_side_constant(spec) for spec in self.boundaries])))
 
         # --- state: evolves ----------------------------------------------------------------------
@@ -142,11 +153,12 @@ class FlowSolver:
         self.hv_start = ti.field(float, shape)
         self.flux_xiface = ti.Vector.field(FLUX_SIZE, float, (ni + 1, nj))  # times face length
         self.flux_etaface = ti.Vector.field(FLUX_SIZE, float, (ni, nj + 1))
-        self.side_value = ti.field(float, len(SIDES))  # INFLOW: Q / sum(K L) [1/m]; NORMAL_DEPTH, STAGE: level [m]
-        self._pending.append((self.side_value, np.array([spec.stage if spec.kind is BoundaryKind.STAGE else 0.0
-                                                          for spec in self.boundaries])))
+        self.side_value = ti.field(float, len(SIDES))  # INFLOW: Q / sum(K L) [1/m]; NORMAL_DEPTH, STAGE: level [m] (set by every kernel)
         self.ghost_xiface = ti.Vector.field(GHOST_SIZE, float, (2, nj))  # beyond xi_min, xi_max
         self.ghost_etaface = ti.Vector.field(GHOST_SIZE, float, (ni, 2))  # beyond eta_min, eta_max
+        if self.bank_friction:
+            self.radius_section = ti.field(float, ni)  # hydraulic radius A / P of each xi-section [m]
+            self.width_cell = self._new(0.5 * (grid.length_xiface[:-1] + grid.length_xiface[1:]))  # across [m]
         self.step_diag = ti.field(float, DIAG_SIZE)
         self.max_rate = ti.field(float, ())
         for field, array in self._pending:
@@ -252,11 +264,14 @@ class FlowSolver:
 
     def _advance(self, dt: float) -> None:
         """One step of dt: raises CourantError (state of its start restored) above the limit."""
-        if self.params.order is Order.FIRST:
-            diag = self._stage(dt, dt, self._discharges(self.time), 1, 1)
+        stages, weight = (1, dt) if self.params.order is Order.FIRST else (2, HEUN_WEIGHT * dt)
+        if self.serial:   # small grids: the whole step in one launch (the launch is most of its cost)
+            diag = self._serial_step(dt, weight, self._discharges(self.time), self._discharges(self.time + dt), stages)
+        elif stages == 1:
+            diag = self._stage(dt, weight, self._discharges(self.time), 1, 1)
         else:
-            self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time), 1, 0)
-            diag = self._stage(dt, HEUN_WEIGHT * dt, self._discharges(self.time + dt), 0, 1)
+            self._stage(dt, weight, self._discharges(self.time), 1, 0)
+            diag = self._stage(dt, weight, self._discharges(self.time + dt), 0, 1)
         diag = diag.to_numpy()
         courant = float(diag[DIAG_COURANT])
         if not courant <= self.params.courant_limit:
@@ -303,28 +318,73 @@ class FlowSolver:
         ti.loop_config(serialize=self.serial)
         for k in range(self.max_faces_per_side):
             self._store_ghosts(k)
+        if ti.static(self.bank_friction):
+            ti.loop_config(serialize=self.serial)
+            for i in range(self.ni):
+                self._hydraulic_radius(i)
         ti.loop_config(serialize=self.serial)
         for i, j in ti.ndrange(self.ni + 1, self.nj):   # flux_xiface
-            if i == 0:
-                self.flux_xiface[i, j] = self._boundary_flux(XI_MIN, j, flux_weight)
-            elif i == self.ni:
-                self.flux_xiface[i, j] = self._boundary_flux(XI_MAX, j, flux_weight)
-            else:
-                self.flux_xiface[i, j] = self._interior_flux(i - 1, j, 1, 0, self.length_xiface[i, j],
-                                                             self.normal_xiface[i, j])
+            self.flux_xiface[i, j] = self._xiface_flux(i, j, flux_weight)
         ti.loop_config(serialize=self.serial)
         for i, j in ti.ndrange(self.ni, self.nj + 1):   # flux_etaface
-            if j == 0:
-                self.flux_etaface[i, j] = self._boundary_flux(ETA_MIN, i, flux_weight)
-            elif j == self.nj:
-                self.flux_etaface[i, j] = self._boundary_flux(ETA_MAX, i, flux_weight)
-            else:
-                self.flux_etaface[i, j] = self._interior_flux(i, j - 1, 0, 1, self.length_etaface[i, j],
-                                                              self.normal_etaface[i, j])
+            self.flux_etaface[i, j] = self._etaface_flux(i, j, flux_weight)
         ti.loop_config(serialize=self.serial)
         for i, j in ti.ndrange(self.ni, self.nj):
             self._update_cell(i, j, dt, first, last)
         return ti.Vector([self.step_diag[d] for d in ti.static(range(DIAG_SIZE))])
+
+    @ti.kernel
+    def _serial_step(self, dt: float, flux_weight: float, discharge_start: ti.types.vector(4, ti.f64),
+                     discharge_end: ti.types.vector(4, ti.f64), stages: ti.i32) -> ti.types.vector(DIAG_SIZE, ti.f64):
+        """The whole step (``stages`` stages of ``_stage``, the same loops in the same order) in one
+        serial loop on the calling thread: for grids of at most runtime.SERIAL_MAX_ITEMS cells, whose
+        loops run serialized anyway, one launch per step instead of one per stage."""
+        ti.loop_config(serialize=True)
+        for stage in range(stages):
+            first, last = stage == 0, stage == stages - 1
+            if first:
+                for d in range(DIAG_SIZE):
+                    self.step_diag[d] = 0.0
+            discharge = discharge_end
+            if first:
+                discharge = discharge_start
+            self._section_values(discharge)
+            for k in range(self.max_faces_per_side):
+                self._store_ghosts(k)
+            if ti.static(self.bank_friction):
+                for i in range(self.ni):
+                    self._hydraulic_radius(i)
+            for i, j in ti.ndrange(self.ni + 1, self.nj):   # flux_xiface
+                self.flux_xiface[i, j] = self._xiface_flux(i, j, flux_weight)
+            for i, j in ti.ndrange(self.ni, self.nj + 1):   # flux_etaface
+                self.flux_etaface[i, j] = self._etaface_flux(i, j, flux_weight)
+            for i, j in ti.ndrange(self.ni, self.nj):
+                self._update_cell(i, j, dt, first, last)
+        return ti.Vector([self.step_diag[d] for d in ti.static(range(DIAG_SIZE))])
+
+    @ti.func
+    def _xiface_flux(self, i, j, flux_weight):
+        """Flux through xi-face (i, j): a boundary face of xi_min / xi_max, or an interior one."""
+        flux = ti.Vector([0.0] * FLUX_SIZE)
+        if i == 0:
+            flux = self._boundary_flux(XI_MIN, j, flux_weight)
+        elif i == self.ni:
+            flux = self._boundary_flux(XI_MAX, j, flux_weight)
+        else:
+            flux = self._interior_flux(i - 1, j, 1, 0, self.length_xiface[i, j], self.normal_xiface[i, j])
+        return flux
+
+    @ti.func
+    def _etaface_flux(self, i, j, flux_weight):
+        """Flux through eta-face (i, j): a boundary face of eta_min / eta_max, or an interior one."""
+        flux = ti.Vector([0.0] * FLUX_SIZE)
+        if j == 0:
+            flux = self._boundary_flux(ETA_MIN, i, flux_weight)
+        elif j == self.nj:
+            flux = self._boundary_flux(ETA_MAX, i, flux_weight)
+        else:
+            flux = self._interior_flux(i, j - 1, 0, 1, self.length_etaface[i, j], self.normal_etaface[i, j])
+        return flux
 
     @ti.kernel
     def _measure_max_rate(self, discharge: ti.types.vector(4, ti.f64)) -> ti.f64:
@@ -353,7 +413,9 @@ class FlowSolver:
 
     @ti.func
     def _update_cell(self, i, j, dt, first, last):
-        """Continuity and momentum from the face fluxes (Eqs. 11-13), then the sources of Eqs. 14-17."""
+        """One forward-Euler stage of the cell: continuity and momentum from the face fluxes (Eqs.
+        11-13) with the resistances of Eqs. 14 and 17 semi-implicit in the same stage (sources.py), then
+        the Heun average of the second stage; the log force once per step, after the last stage."""
         h, hu, hv = self.h[i, j], self.hu[i, j], self.hv[i, j]
         ti.atomic_max(self.step_diag[DIAG_COURANT], dt * self._cell_and_ghost_rate(i, j))
         area = self.area_cell[i, j]
@@ -362,6 +424,9 @@ class FlowSolver:
         h_new = h + dt * (west[0] - east[0] + south[0] - north[0]) / area
         hu_new = hu + dt * (west[3] - east[1] + south[3] - north[1]) / area
         hv_new = hv + dt * (west[4] - east[2] + south[4] - north[2]) / area
+        if h_new > self.params.h_dry:
+            speed = ti.sqrt(hu * hu + hv * hv) / h if h > self.params.h_dry else ti.sqrt(hu_new * hu_new + hv_new * hv_new) / h_new
+            hu_new, hv_new = implicit_resistance(hu_new, hv_new, h_new, speed, self._resistance(i, j, h_new), dt)
         if first:
             self.h_start[i, j], self.hu_start[i, j], self.hv_start[i, j] = h, hu, hv
         else:
@@ -371,19 +436,40 @@ class FlowSolver:
         if h_new < 0.0:  # only beyond the positivity Courant limit: counted, never silent
             self.step_diag[DIAG_CLIPPED] += -h_new * area
             h_new, hu_new, hv_new = 0.0, 0.0, 0.0
-        if last:
-            if h_new > self.params.h_dry:
-                hu_new, hv_new = implicit_resistance(hu_new, hv_new, h_new, self._resistance(i, j, h_new), dt)
-                hu_new += dt * self.log_force[i, j][0] / self.params.rho
-                hv_new += dt * self.log_force[i, j][1] / self.params.rho
-            else:
-                hu_new, hv_new = 0.0, 0.0
+        if h_new <= self.params.h_dry:
+            hu_new, hv_new = 0.0, 0.0
+        elif last:
+            hu_new += dt * self.log_force[i, j][0] / self.params.rho
+            hv_new += dt * self.log_force[i, j][1] / self.params.rho
         self.h[i, j], self.hu[i, j], self.hv[i, j] = h_new, hu_new, hv_new
 
     @ti.func
+    def _hydraulic_radius(self, i):
+        """R = A / P of xi-section i at the stage's start [m]: A = sum_j h_j w_j over the cells across,
+        P = the wetted bed width sum_j w_j (wet cells) plus the depth at each bank that is a wall."""
+        area, perimeter = 0.0, 0.0
+        for j in range(self.nj):
+            h = self.h[i, j]
+            if h > self.params.h_dry:
+                area += h * self.width_cell[i, j]
+                perimeter += self.width_cell[i, j]
+        if ti.static(self.wall_banks[0]):
+            perimeter += self.h[i, 0]
+        if ti.static(self.wall_banks[1]):
+            perimeter += self.h[i, self.nj - 1]
+        self.radius_section[i] = area / perimeter if perimeter > 0.0 else 0.0
+
+    @ti.func
     def _resistance(self, i, j, h):
-        """K of d(hu)/dt = -K |u| u: bed friction (Eq. 14) + trees and piers (Eq. 17) where present."""
-        resistance = manning_resistance(h, self.manning[i, j], self.params.g)
+        """K of d(hu)/dt = -K |u| u: bed friction (Eq. 14, with the section's hydraulic radius under
+        bank_friction) + trees and piers (Eq. 17) where present."""
+        resistance = 0.0
+        if ti.static(self.bank_friction):
+            radius = self.radius_section[i]
+            resistance = manning_resistance_radius(h, radius, self.manning[i, j], self.params.g) if radius > 0.0 \
+                else manning_resistance(h, self.manning[i, j], self.params.g)
+        else:
+            resistance = manning_resistance(h, self.manning[i, j], self.params.g)
         if ti.static(self.has_trees):
             resistance += vegetation_resistance(h, self.tree_density_cell[i, j], self.drag.C_Dv)
         if ti.static(self.has_piers):
@@ -419,16 +505,46 @@ class FlowSolver:
         return value
 
     @ti.func
+    def _neighbour_bed(self, i, j, di: ti.template(), dj: ti.template(), step: ti.template()):
+        """Bed [m] of the cell step * (di, dj) away from (i, j), or of the ghost beyond the side."""
+        ni, nj = i + step * di, j + step * dj
+        z = 0.0
+        if 0 <= ni < self.ni and 0 <= nj < self.nj:
+            z = self.z_bed[ni, nj]
+        else:
+            z = self._ghost_value(ti.static(SIDE_OF_STEP[(di, dj, step)]), j if ti.static(di == 1) else i)[4]
+        return z
+
+    @ti.func
     def _face_values(self, i, j, di: ti.template(), dj: ti.template(), toward: ti.template()):
         """(h, z_s, u, v) of cell (i, j) at its face in direction toward * (di, dj), the bed there, the
         water-level change from the centre to that face, and the centre depth. At second order MUSCL
-        with the limiter, the ghost state standing in for a missing neighbour."""
+        with the limiter, the ghost state standing in for a missing neighbour.
+
+        The level z_s and the velocity are limited; the bed is limited alone (its slope depends on
+        the bed only), and where the cell and both neighbours are wet the depth slope is the
+        difference, h' = z_s' - z_b', as long as both face depths stay >= 0 (|h'| <= 2 h); elsewhere
+        (shorelines) h is limited itself, which keeps the face depths between the neighbours' and so
+        >= 0. Limiting h and z_s separately everywhere would make the face bed z_s,face - h_face of
+        the two sides of a face differ wherever the two limiters pick different one-sided
+        differences, and the hydrostatic reconstruction's max of the two would switch with the
+        state: on MacDonald's subcritical profile (Fr up to 0.99) minmod then never settled at 200
+        cells (a residual of 1e-3 m at the inflection of h) and the error fell at order 1.5."""
         centre = self._primitive(i, j)
         face = centre
         z_face = self.z_bed[i, j]
         if ti.static(self.second_order):
-            slope = limited_slope(centre - self._neighbour_primitive(i, j, di, dj, -1),
-                                  self._neighbour_primitive(i, j, di, dj, 1) - centre, self.params.limiter)
+            back = self._neighbour_primitive(i, j, di, dj, -1)
+            forward = self._neighbour_primitive(i, j, di, dj, 1)
+            slope = limited_slope(centre - back, forward - centre, self.params.limiter)
+            h_dry = self.params.h_dry
+            if centre[0] > h_dry and back[0] > h_dry and forward[0] > h_dry:
+                z_centre = self.z_bed[i, j]
+                bed_slope = limited_slope(z_centre - self._neighbour_bed(i, j, di, dj, -1),
+                                          self._neighbour_bed(i, j, di, dj, 1) - z_centre, self.params.limiter)
+                depth_slope = slope[1] - bed_slope
+                if ti.abs(depth_slope) <= 2.0 * centre[0]:
+                    slope[0] = depth_slope
             face = centre + 0.5 * toward * slope
             z_face = face[1] - face[0]
         return face, z_face, face[1] - centre[1], centre[0]
@@ -525,34 +641,91 @@ class FlowSolver:
 
     @ti.func
     def _ghost_bed(self, side: ti.template(), ic, jc):
-        """Bed of the ghost cell [m]: for inflow, stage and normal depth extrapolated linearly from the
-        two inside cells along the normal, so that the boundary cell feels the bed slope through its
-        boundary face as interior cells do; for a free side the inside bed (zero gradient of all)."""
+        """Bed of the ghost cell [m], extrapolated linearly from the two inside cells along the normal
+        (the inside bed where the grid is one cell across), so that the boundary cell feels the bed
+        slope through its boundary face as interior cells do; the face bed is the mean of the two."""
         di, dj = ti.static(INWARD_STEP[side])
         z_in = self.z_bed[ic, jc]
         z_next = z_in
-        if ti.static(self.faces_across[side] > 1 and self.kinds[side] != BoundaryKind.FREE):
+        if ti.static(self.faces_across[side] > 1):
             z_next = self.z_bed[ic + di, jc + dj]
         return 2.0 * z_in - z_next
 
     @ti.func
     def _ghost(self, side: ti.template(), ic, jc, normal):
         """Ghost state (h, u, v, z_b) outside the face of inside cell (ic, jc), for the kinds other than
-        WALL (a wall's flux is that of the mirrored state, riemann.wall_flux)."""
+        WALL (a wall's flux is that of the mirrored state, riemann.wall_flux). For STAGE, NORMAL_DEPTH
+        and FREE the state wanted at the face is built first (``_outflow_face_state``); at second order
+        the ghost centre is that face state extrapolated through the face from the inside centre
+        (2 b - c, on the extrapolated bed), so that the ghost's reconstruction to the face
+        (``_boundary_flux``) is exactly the face state; at first order the ghost is the face state on
+        the face bed."""
+        g, h_dry = self.params.g, self.params.h_dry
         h = self.h[ic, jc]
         u, v = self._velocity(h, self.hu[ic, jc], self.hv[ic, jc])
+        z_in = self.z_bed[ic, jc]
         z_ghost = self._ghost_bed(side, ic, jc)
+        z_face = 0.5 * (z_in + z_ghost)
         if ti.static(self.kinds[side] == BoundaryKind.INFLOW_DISCHARGE):
-            q = self.side_value[side] * conveyance(h, self.manning[ic, jc], self.params.h_dry)
-            h = ti.max(h, INFLOW_WETTING_FRACTION * critical_depth(q, self.params.g))
+            q = self.side_value[side] * conveyance(h, self.manning[ic, jc], h_dry)
+            h = ti.max(h, INFLOW_WETTING_FRACTION * critical_depth(q, g))
+            if ti.static(self.inflow_level[side]):  # all characteristics enter: the given level holds
+                h_given = ti.max(0.0, self.side_constant[side] - z_face)
+                if h_given > h_dry and q >= h_given * ti.sqrt(g * h_given):
+                    h = h_given
             inward = INWARD_SIGN[side] * normal
-            speed = q / h if h > self.params.h_dry else 0.0  # no discharge into a dry inlet: no 0/0
+            speed = q / h if h > h_dry else 0.0  # no discharge into a dry inlet: no 0/0
             u, v = speed * inward[0], speed * inward[1]
-        elif ti.static(self.kinds[side] == BoundaryKind.STAGE):
-            h = ti.max(0.0, self.side_value[side] - z_ghost)
-        elif ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):
-            h = ti.max(0.0, self.side_value[side] - self.z_bed[ic, jc])  # the normal depth of this strip
+        else:
+            h_b, u_b, v_b = self._outflow_face_state(side, ic, jc, h, u, v, z_in, z_face, normal)
+            if ti.static(self.second_order):
+                h, u, v = ti.max(0.0, 2.0 * h_b - h), 2.0 * u_b - u, 2.0 * v_b - v
+            else:
+                h, u, v, z_ghost = h_b, u_b, v_b, z_face
         return h, u, v, z_ghost
+
+    @ti.func
+    def _outflow_face_state(self, side: ti.template(), ic, jc, h, u, v, z_in, z_face, normal):
+        """(h, u, v) at the boundary face for FREE, STAGE and NORMAL_DEPTH, from the inside centre.
+
+        FREE: the inside depth and velocity extrapolated linearly to the face (``_extrapolated_to_face``):
+        exact for uniform flow on a linear bed, and still water keeps its level.
+        STAGE and NORMAL_DEPTH, a characteristic condition: where the outgoing normal velocity u_n is
+        below the wave speed c (subcritical outflow, or inflow), the level is imposed at the face,
+        h_b = level - z_face, and the outgoing Riemann invariant u_n + 2 c of the inside flow at the
+        face (``_extrapolated_to_face``) is kept, u_n,b = u_n + 2 (c - sqrt(g h_b)), with its
+        tangential velocity; where u_n >= c every characteristic leaves and the side is FREE.
+        NORMAL_DEPTH's level is the normal depth of each strip above its face bed."""
+        h_x, u_x, v_x = self._extrapolated_to_face(side, ic, jc, h, u, v)
+        h_b, u_b, v_b = h_x, u_x, v_x
+        if ti.static(self.kinds[side] != BoundaryKind.FREE):
+            g = self.params.g
+            level = self.side_value[side]
+            if ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):
+                level += z_face - z_in  # side_value: the level over the inside cells' beds
+            outward = -INWARD_SIGN[side] * normal
+            un = u_x * outward[0] + v_x * outward[1]
+            c = ti.sqrt(g * h_x)
+            if un < c:
+                h_b = ti.max(0.0, level - z_face)
+                un_b = un + 2.0 * (c - ti.sqrt(g * h_b))
+                u_b, v_b = u_x + (un_b - un) * outward[0], v_x + (un_b - un) * outward[1]
+        return h_b, u_b, v_b
+
+    @ti.func
+    def _extrapolated_to_face(self, side: ti.template(), ic, jc, h, u, v):
+        """Depth and velocity of the inside flow at the boundary face, extrapolated linearly from the
+        two inside cells (exact for uniform flow and, on a linear bed, for still water); the centre
+        values where the grid is one cell across or the next cell is dry."""
+        h_x, u_x, v_x = h, u, v
+        if ti.static(self.faces_across[side] > 1):
+            di, dj = ti.static(INWARD_STEP[side])
+            h_next = self.h[ic + di, jc + dj]
+            if h > self.params.h_dry and h_next > self.params.h_dry:
+                u_next, v_next = self._velocity(h_next, self.hu[ic + di, jc + dj], self.hv[ic + di, jc + dj])
+                h_x = ti.max(0.0, h + 0.5 * (h - h_next))   # equal neighbours give h exactly (rest)
+                u_x, v_x = u + 0.5 * (u - u_next), v + 0.5 * (v - v_next)
+        return h_x, u_x, v_x
 
     @ti.func
     def _wall_ghost(self, side: ti.template(), ic, jc, normal):
@@ -641,7 +814,16 @@ class FlowSolver:
                 ug_face, vg_face = 0.5 * (ug + centre[2]), 0.5 * (vg + centre[3])
             h_inside, h_ghost = hydrostatic_depths(face[1], z_face, level_g, z_g_face)
             if ti.static(self.kinds[side] == BoundaryKind.INFLOW_DISCHARGE):
-                flux = physical_flux(hg, ug, vg, normal[0], normal[1], g)  # mass flux q_j exactly
+                # mass flux q_j exactly; at second order, where the ghost carries the inside depth (no
+                # level imposed, no wetting floor), it stands at the inside's reconstructed face depth,
+                # so that the face pressure is the one the cell's other faces balance (still water on
+                # a bed rising from the inlet stays still)
+                h_flux = hg
+                if ti.static(self.second_order):
+                    if hg == self.h[ic, jc] and h_inside > self.params.h_dry:
+                        h_flux = h_inside
+                scale = hg / h_flux if h_flux > self.params.h_dry else 0.0
+                flux = physical_flux(h_flux, ug * scale, vg * scale, normal[0], normal[1], g)
             elif ti.static(side == XI_MIN or side == ETA_MIN):
                 flux = hllc_flux(h_ghost, ug_face, vg_face, h_inside, u, v, normal[0], normal[1], g)
             else:
@@ -659,7 +841,8 @@ class FlowSolver:
 
     @ti.func
     def _section_values(self, discharge):
-        """Per side: INFLOW q-scale Q / sum_k(K_k L_k); NORMAL_DEPTH the level carrying Q_section."""
+        """Per side: INFLOW q-scale Q / sum_k(K_k L_k); NORMAL_DEPTH the level carrying Q_section; STAGE
+        its level at the stage's time (``discharge`` holds each side's value_at(t))."""
         for side in ti.static(range(len(SIDES))):
             if ti.static(self.kinds[side] == BoundaryKind.INFLOW_DISCHARGE):
                 total = 0.0
@@ -669,6 +852,8 @@ class FlowSolver:
                 self.side_value[side] = ti.cast(discharge[side], float) / total   # in the real type: f32 narrows here
             elif ti.static(self.kinds[side] == BoundaryKind.NORMAL_DEPTH):
                 self.side_value[side] = self._normal_depth_level(side)
+            elif ti.static(self.kinds[side] == BoundaryKind.STAGE):
+                self.side_value[side] = ti.cast(discharge[side], float)   # the level at the stage's time
 
     @ti.func
     def _section_conveyance(self, side: ti.template(), level):
@@ -743,7 +928,8 @@ class FlowSolver:
         return rate
 
     def _discharges(self, t: float):
-        return ti.Vector([spec.discharge_at(t) for spec in self.boundaries])
+        """Per side what it imposes at t: inflow discharge [m3/s], stage level [m] (0 for the others)."""
+        return ti.Vector([spec.value_at(t) for spec in self.boundaries])
 
 
 # ============================================================================================ helpers
@@ -760,7 +946,7 @@ def _cell_array(value, shape, name) -> np.ndarray:
 
 
 def _side_constant(spec: BoundarySpec) -> float:
-    if spec.kind is BoundaryKind.STAGE:
+    if spec.kind in (BoundaryKind.STAGE, BoundaryKind.INFLOW_DISCHARGE) and spec.stage is not None:
         return float(spec.stage)
     if spec.kind is BoundaryKind.NORMAL_DEPTH:
         return math.sqrt(spec.slope)

@@ -9,15 +9,17 @@ docs/validation.md, with one figure per case. Taichi must be initialised (runtim
 
 from __future__ import annotations
 
+import tempfile
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from ..flow import BoundarySpec, FlowParams, FlowSolver
-from ..grid import bend, perturbed, straight
+from ..grid import Grid, bend, perturbed, read_grid, straight, write_grid
 from . import exact
 
-FRICTIONLESS_N = 1e-10  # [s/m^(1/3)] FlowSolver requires n > 0: friction ~1e-19 of gravity here
+FRICTIONLESS_N = 0.0  # [s/m^(1/3)] Manning n of the frictionless cases
 CHANNEL_ANGLE_DEG = 30.0  # heading of the "rotated" and "perturbed" channels
 PERTURBATION = 0.2  # grid.perturbed amplitude (fraction of a cell)
 CELLS_ACROSS = 4  # 1-D problems: cells across the channel (walls on both banks)
@@ -176,9 +178,8 @@ def jump_position(s, h, x_jump, q, h_out) -> float:
 
 
 def run_steady(solver, t_end: float) -> None:
-    """Full stable_dt steps until t >= t_end. (run_until shortens its last step to land on t_end; with
-    friction applied after the transport the discrete steady state depends on dt, and a shortened step
-    shows an imbalance of O(dt) (1e-4 in the Manning case) at a state that is steady to round-off.)"""
+    """Full stable_dt steps until t >= t_end (the step a steady run takes; run_until would shorten its
+    last one to land on t_end)."""
     while solver.time < t_end:
         solver.step(solver.stable_dt())
 
@@ -219,6 +220,102 @@ def manning_uniform(n: int, order: int, grid_kind: str = "aligned") -> Outcome:
     h = solver.get_state()["h"]
     return Outcome(l1(grid, h - h_n), *profile(grid, s, h), np.full(n, h_n),
                    {"imbalance": imbalance, "max |h/h_n - 1|": float(np.max(np.abs(h / h_n - 1.0)))})
+
+
+# Steady flows with Manning friction over a variable bed (exact.MacDonald), started from the exact
+# profile: t_end is several passages of the fast wave (L / (u + c) = 190 s) and of the slow one where
+# it is not near zero; the residual is the largest change of h over the last RESIDUAL_INTERVAL.
+MACDONALD_T_END = 1500.0  # [s]
+RESIDUAL_INTERVAL = 100.0  # [s]
+
+
+def macdonald(n: int, order: int, grid_kind: str = "aligned", regime: str = "subcritical",
+              limiter: str = "minmod") -> Outcome:
+    """MacDonald's steady profile (L = 1000 m, q = 2 m2/s, Manning friction, bed derived from h(x)):
+    subcritical (inflow discharge, stage outlet), supercritical (inflow discharge and level, stage
+    outlet set at the bed, which the supercritical outflow must ignore) or transcritical (inflow
+    discharge, the same stage outlet); error = L1 of h - h_exact [m]; extra: residual
+    max |h(t_end) - h(t_end - 100 s)| [m] and the steady imbalance."""
+    m = exact.MacDonald(regime)
+    grid, axis = channel(grid_kind, m.length, n)
+    s = along(grid, axis)
+    z = m.bed(s)
+    h_ex = m.depth(s)[0]
+    width = grid.length_xiface[0].sum()
+    z_in, z_out = (float(m.bed(np.array(x))) for x in (0.0, m.length))
+    h_in, h_out = (float(m.depth(np.array(x))[0]) for x in (0.0, m.length))
+    inflow = BoundarySpec.inflow(m.q * width, stage=z_in + h_in if regime == "supercritical" else None)
+    outlet = BoundarySpec.fixed_stage(z_out + h_out if regime == "subcritical" else z_out)
+    solver = FlowSolver(grid, z, m.manning, params(order, limiter=limiter), {"xi_min": inflow, "xi_max": outlet})
+    solver.set_state(h_ex, m.q / h_ex * axis[0], m.q / h_ex * axis[1])
+    run_steady(solver, MACDONALD_T_END - RESIDUAL_INTERVAL)
+    h_before = solver.get_state()["h"]
+    run_steady(solver, MACDONALD_T_END)
+    h = solver.get_state()["h"]
+    return Outcome(l1(grid, h - h_ex), *profile(grid, s, h), profile(grid, s, h_ex)[1],
+                   {"residual": float(np.max(np.abs(h - h_before))), "imbalance": steady_imbalance(solver),
+                    "max |h/h_ex - 1|": float(np.max(np.abs(h / h_ex - 1.0)))})
+
+
+def macdonald_subcritical(n, order, grid_kind="aligned", limiter="minmod"):
+    return macdonald(n, order, grid_kind, "subcritical", limiter)
+
+
+def macdonald_supercritical(n, order, grid_kind="aligned", limiter="minmod"):
+    return macdonald(n, order, grid_kind, "supercritical", limiter)
+
+
+def macdonald_transcritical(n, order, grid_kind="aligned", limiter="minmod"):
+    return macdonald(n, order, grid_kind, "transcritical", limiter)
+
+
+WIDTH = exact.VaryingWidth()
+# [s]: from the 1-D profile the 2-D flow relaxes with an e-folding time of ~260 s (measured at n = 50:
+# residual 4e-7 m at 1500 s, 2e-11 m at 4000 s); 5000 s leaves it at round-off
+WIDTH_T_END = 5000.0
+WIDTH_CELLS_ACROSS = 4
+
+
+def contracting_grid_file(n: int, folder) -> str:
+    """Write the nodes of the contracting channel (n cells along, 4 across, boundary-fitted: the banks
+    are the eta-lines at y = +-B(x)/2) to ``folder``/contraction_<n>.npz (grid.write_grid) and return
+    its path: what ``grid.kind = "file"`` reads."""
+    x = np.linspace(0.0, WIDTH.length, n + 1)
+    fraction = np.linspace(-0.5, 0.5, WIDTH_CELLS_ACROSS + 1)
+    x_node = np.repeat(x[:, None], WIDTH_CELLS_ACROSS + 1, axis=1)
+    y_node = WIDTH.breadth(x)[0][:, None] * fraction[None, :]
+    path = Path(folder) / f"contraction_{n}.npz"
+    write_grid(path, Grid(x_node, y_node))
+    return str(path)
+
+
+def varying_width(n: int, order: int, grid_kind: str = "file", limiter: str = "minmod") -> Outcome:
+    """Subcritical flow with Manning friction through a smooth contraction (B = 20 m narrowing by 20 %,
+    S0 = 1e-3, n = 0.03, Q = 20 m3/s: Fr 0.30-0.39) on a boundary-fitted grid read from a file:
+    inflow discharge, the outlet's normal depth as stage; started from the exact profile; error = L1
+    of the cross-section-mean depth against exact.VaryingWidth [m]; extra: residual (as macdonald)."""
+    if grid_kind != "file":
+        raise ValueError(f"grid kind = {grid_kind!r}: the contraction is read from a file ('file')")
+    with tempfile.TemporaryDirectory() as folder:
+        grid = read_grid(contracting_grid_file(n, folder))
+    x = grid.x_cell
+    z = WIDTH.slope * (WIDTH.length - x)
+    h_ex = WIDTH.depth(x.mean(axis=1))
+    solver = FlowSolver(grid, z, WIDTH.manning, params(order, limiter=limiter),  # outlet face bed: z = 0
+                        {"xi_min": BoundarySpec.inflow(WIDTH.discharge), "xi_max": BoundarySpec.fixed_stage(WIDTH.h_outlet)})
+    width = grid.length_xiface.sum(axis=1)
+    speed = WIDTH.discharge / (0.5 * (width[:-1] + width[1:]) * h_ex)
+    solver.set_state(np.repeat(h_ex[:, None], grid.nj, axis=1), np.repeat(speed[:, None], grid.nj, axis=1),
+                     np.zeros(grid.shape))
+    run_steady(solver, WIDTH_T_END - RESIDUAL_INTERVAL)
+    h_before = solver.get_state()["h"]
+    run_steady(solver, WIDTH_T_END)
+    h = solver.get_state()["h"]
+    section = np.sum(h * grid.area_cell, axis=1) / np.sum(grid.area_cell, axis=1)  # cross-section mean
+    error = float(np.sum(np.abs(section - h_ex) * grid.area_cell.sum(axis=1)) / grid.total_area())
+    return Outcome(error, x.mean(axis=1), section, h_ex,
+                   {"residual": float(np.max(np.abs(h - h_before))), "imbalance": steady_imbalance(solver),
+                    "max |h/h_ex - 1|": float(np.max(np.abs(section / h_ex - 1.0)))})
 
 
 THACKER = exact.ThackerPlanar()
@@ -283,6 +380,7 @@ def bend_superelevation(nj: int, order: int, grid_kind: str = "aligned") -> Outc
 # --- the study: resolutions and measured orders ----------------------------------------------------------
 
 STANDARD = (("aligned", 1), ("aligned", 2), ("perturbed", 2))  # (grid kind, order) runs of a case (rotated: tests)
+EVERY_LIMITER = STANDARD + (("aligned", 2, "mc"), ("aligned", 2, "van_leer"))  # (grid kind, order, limiter): minmod otherwise
 
 
 @dataclass(frozen=True)
@@ -290,7 +388,7 @@ class Case:
     run: object  # case(n, order, grid_kind) -> Outcome
     resolutions: tuple[int, ...]  # n: cells along the channel (bend: across; Thacker: per side)
     norm: str  # what Outcome.error measures
-    configs: tuple[tuple[str, int], ...] = STANDARD
+    configs: tuple[tuple, ...] = STANDARD  # (grid kind, order) or (grid kind, order, limiter)
     profile_label: str = "s [m]"
     quick: tuple[int, ...] = ()  # resolutions for --quick
 
@@ -304,6 +402,15 @@ CASES = {
     "bump_transcritical_jump": Case(bump_transcritical_jump, (25, 50, 100), "L1 of h [m], steady",
                                     quick=(25, 50, 100)),
     "manning_uniform": Case(manning_uniform, (25, 50, 100), "L1 of h - h_n [m], steady", quick=(25, 50, 100)),
+    "macdonald_subcritical": Case(macdonald_subcritical, (50, 100, 200), "L1 of h [m], steady (Manning)", EVERY_LIMITER,
+                                  quick=(50, 100, 200)),
+    "macdonald_supercritical": Case(macdonald_supercritical, (50, 100, 200), "L1 of h [m], steady (Manning)", EVERY_LIMITER,
+                                    quick=(50, 100, 200)),
+    "macdonald_transcritical": Case(macdonald_transcritical, (50, 100, 200), "L1 of h [m], steady (Manning)", EVERY_LIMITER,
+                                    quick=(50, 100, 200)),
+    "varying_width": Case(varying_width, (50, 100, 200), "L1 of the section-mean h [m], steady (Manning)",
+                          (("file", 1), ("file", 2), ("file", 2, "mc"), ("file", 2, "van_leer")), "x [m]",
+                          quick=(50, 100, 200)),
     "thacker": Case(thacker, (25, 50, 100), "L1 of h [m] after one period",
                     (("aligned", 1), ("aligned", 2), ("perturbed", 2)), profile_label="x [m] (row y = 2 m)",
                     quick=(20, 40, 80)),
@@ -325,6 +432,12 @@ def measured_orders(ns, errors):
 
 
 def study(name: str, case: Case, quick: bool):
-    """Every configuration x resolution of one case: {(kind, order): [(n, Outcome), ...]}."""
+    """Every configuration x resolution of one case: {config: [(n, Outcome), ...]}, config = (kind, order)
+    or (kind, order, limiter)."""
     ns = case.quick if quick else case.resolutions
-    return {(kind, order): [(n, case.run(n, order, kind)) for n in ns] for kind, order in case.configs}
+    return {config: [(n, _run(case, n, config)) for n in ns] for config in case.configs}
+
+
+def _run(case: Case, n: int, config: tuple) -> Outcome:
+    kind, order, *limiter = config
+    return case.run(n, order, kind, *limiter)
