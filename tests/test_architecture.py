@@ -3,6 +3,7 @@
     kinds, paper               import nothing of the package (names; the paper's constants)
     config                     imports only kinds and paper: the scene is data
     grid                       imports only kinds and runtime
+    gis                        imports nothing of the package (file readers, NumPy out)
     flow, logs, coupling       (the physics) never import config, site, build, simulation, output,
                                analysis or demo
     analysis, output           never raise a run abort (guards.py holds the guards)
@@ -30,6 +31,7 @@ ALLOWED = {  # layer -> the other layers it may import (None: any)
     "paper": set(),
     "config": {"kinds", "paper"},
     "grid": {"kinds", "runtime"},
+    "gis": set(),
 }
 
 

@@ -70,7 +70,9 @@ def add_output(sim: Simulation, out_dir: str | Path, *, overwrite: bool = False,
     result = HDF5Result(result_path(out_dir, scene.name), sim.site, scene=scene, fields=scene.output.fields,
                         overwrite=overwrite, xdmf=xdmf, resume=resume,
                         attrs={"arch": settings.get("arch", ""), "arch_requested": settings.get("arch_requested", ""),
-                               "precision": settings.get("precision", "")})
+                               "precision": settings.get("precision", ""),
+                               # the map coordinates of the result's (0, 0) and their CRS (0: none, local)
+                               "local_origin": list(sim.site.origin), "crs_epsg": scene.crs.epsg if scene.crs else 0})
     sim.add_writer("hdf5_snapshots", result.snapshot_writer(), TimeInterval(scene.output.snapshot_interval))
     sim.add_writer("hdf5_diagnostics", result.diagnostics_writer(), TimeInterval(scene.output.diagnostics_interval))
     if "logs" in sim.callbacks:

@@ -24,14 +24,14 @@ RELEASE_PACKING_LIMIT = 0.3  # largest fraction of the release region the logs' 
 
 def validate(scene) -> Site:
     """The scene's Site, laid out and checked; a scene that breaks a rule raises SceneError (one line)."""
-    grid, z_bed, manning = ground(scene)
+    grid, z_bed, manning, origin = ground(scene)
     _check_channel(scene, grid)
     _check_boundaries(scene)
     _check_initial(scene, grid)
-    piers = _placed_piers(scene, grid)
+    piers = _placed_piers(scene, grid, origin)
     forest = _placed_forest(scene, grid)
     release = _checked_logs(scene, grid, z_bed) if scene.has_logs else None  # logs.count = 0: no logs
-    return Site(grid, z_bed, manning, piers, forest, release)
+    return Site(grid, z_bed, manning, piers, forest, release, origin)
 
 
 def _check_channel(scene, grid) -> None:
@@ -75,7 +75,7 @@ def _check_same_drag_coefficient(items, name: str) -> None:
                                                          f"({items[0].C_D:g}); different values are not supported yet")
 
 
-def _placed_piers(scene, grid) -> tuple:
+def _placed_piers(scene, grid, origin) -> tuple:
     _check_same_drag_coefficient(scene.pier, "pier")
     placed = []
     banks = [grid.bank("eta_min"), grid.bank("eta_max")]
@@ -84,10 +84,10 @@ def _placed_piers(scene, grid) -> tuple:
         at = f"pier[{k + 1}]"
         if pier.s is not None and pier.s > grid.length:
             raise SceneError(f"{at}.s", pier.s, f"beyond the outlet; allowed 0 <= s <= {grid.length:.6g} m")
-        placed_pier = place_pier(grid, pier)
+        placed_pier = place_pier(grid, pier, origin)
         x, y = placed_pier.centre
         if placed_pier.cell is None:
-            raise SceneError(f"{at}.x", [round(x, 3), round(y, 3)], "the pier's centre (x, y) lies outside the channel")
+            raise SceneError(f"{at}.x", [pier.x, pier.y], "the pier's centre (x, y) lies outside the channel")
         clearance = min(distance_to_polyline(p, x, y) for p in banks + sections)
         if clearance < pier.half_extent:
             where = f"{at}.eta" if pier.eta is not None else f"{at}.x"

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from .errors import SceneError
 from .presets import DEFAULT, LOG_DIAMETER_DEFAULT, PRESETS, Diameters
-from .sections import (BedConfig, BoundariesConfig, DemConfig, FlowConfig, ForestConfig, GridConfig, InitialConfig,
+from .sections import (BedConfig, BoundariesConfig, CrsConfig, DemConfig, FlowConfig, ForestConfig, GridConfig, InitialConfig,
                        LogsConfig, NumericsConfig, OutputConfig, PierConfig, RunConfig, RuntimeConfig, SceneInfo)
 from .spec import key, parse_section
 from .toml_text import dumps
@@ -34,6 +34,8 @@ class Scene:
     scene: SceneInfo = key(doc="name and description ([scene])")
     numerics: NumericsConfig = key(NumericsConfig(), doc="numerical preset ([numerics])")
     runtime: RuntimeConfig = key(RuntimeConfig(), doc="Taichi backend and precision ([runtime])")
+    crs: CrsConfig | None = key(None, doc="map coordinates ([crs]); absent: the scene's coordinates are local "
+                                          "and no GIS file can be read")
     grid: GridConfig = key(doc="channel geometry ([grid])")
     bed: BedConfig = key(BedConfig(), doc="bed elevation and roughness ([bed])")
     flow: FlowConfig = key(FlowConfig(), doc="flow solver numerics ([flow])")
@@ -210,10 +212,11 @@ def _merged(base: dict, overrides: dict) -> dict:
 
 
 _FILE_KEYS = (("grid", "file"), ("bed", "file"), ("bed", "manning_file"), ("initial", "file"))
+_GIS_FILE_KEYS = (("grid", "banks"), ("bed", "raster"), ("bed", "manning_raster"))  # formats: taichi_driftwood.gis
 
 
 def _resolve_files(scene: Scene, base: Path) -> Scene:
-    for section, name in _FILE_KEYS:
+    for section, name in _FILE_KEYS + _GIS_FILE_KEYS:
         sub = getattr(scene, section)
         value = getattr(sub, name)
         if value is None:
@@ -221,7 +224,7 @@ def _resolve_files(scene: Scene, base: Path) -> Scene:
         path = (base / value).resolve()
         if not path.is_file():
             raise SceneError(f"{section}.{name}", value, f"no such file (looked for {str(path)!r})")
-        if path.suffix not in (".npz", ".h5", ".hdf5"):
+        if (section, name) in _FILE_KEYS and path.suffix not in (".npz", ".h5", ".hdf5"):
             raise SceneError(f"{section}.{name}", value, "allowed suffixes are .npz, .h5, .hdf5")
         scene = dataclasses.replace(scene, **{section: dataclasses.replace(sub, **{name: str(path)})})
     return scene

@@ -63,6 +63,7 @@ class GridConfig:
                          "width": REQUIRED, "ds": None, "aspect": None, "nj": REQUIRED},
         "centreline": {"points": REQUIRED, "width": REQUIRED, "ds": None, "aspect": None, "nj": REQUIRED},
         "file": {"file": REQUIRED},
+        "banks": {"banks": REQUIRED, "ds": None, "aspect": None, "nj": REQUIRED},
     }
     kind: str = key(doc="grid generator", choices=tuple(KINDS))
     width: float | None = key(None, doc="channel width", unit="m", gt=0, le=1e5)
@@ -90,6 +91,9 @@ class GridConfig:
         None, doc="centreline: polyline [[x, y], ...] of the channel centre, downstream order", unit="m", min_items=2)
     file: str | None = key(None, doc="file: .npz or .h5 with node arrays x_node, y_node (ni+1, nj+1); "
                                      "relative to the scene file")
+    banks: str | None = key(None, doc="banks: GeoJSON of the left and right bank lines (LineStrings with property "
+                                      "bank = 'left' or 'right', digitised downstream, in crs.epsg); the grid is "
+                                      "generated between them (docs/rivers.md); relative to the scene file")
 
     def check(self, path, given):
         if self.kind == "bend" and not self.radius > 0.5 * self.width:
@@ -97,7 +101,10 @@ class GridConfig:
                              f"must exceed grid.width/2 = {0.5 * self.width:g} m or the inner-bank cells invert")
         if self.kind == "bend" and self.angle_deg == 0:
             raise SceneError(join(path, "angle_deg"), self.angle_deg, "a bend must turn; use kind = 'straight'")
-        if self.kind != "file":
+        if self.kind == "banks" and self.ds is None and self.aspect is None:
+            raise SceneError(join(path, "ds"), None, "required when grid.kind = 'banks': give grid.ds, or grid.aspect "
+                                                     "(cell length / mean cell width across)")
+        if self.kind not in ("file", "banks"):
             return self._with_cell_length(path)
 
     def _with_cell_length(self, path):
@@ -114,6 +121,17 @@ class GridConfig:
         if self.aspect is not None and abs(self.aspect - aspect) <= 1e-12 * aspect:
             return self  # the aspect ds was derived from (a validated scene read back): kept bit for bit
         return replace(self, aspect=aspect)
+
+
+@dataclass(frozen=True, kw_only=True)
+class CrsConfig:
+    epsg: int = key(doc="EPSG code of the projected CRS (in metres) of the scene's map coordinates (grid.points, "
+                        "pier x, y, crs.origin) and of its GIS files, each file's own CRS checked against it; stored "
+                        "with the result", ge=1024, le=999999)
+    origin: tuple[float, float] | None = key(
+        None, doc="map coordinates [x, y] of the local origin: the solver, and the result, work in x - origin "
+                  "(so f32 keeps millimetres on a UTM-sized river); absent: the south-west corner of the grid's "
+                  "bounding box rounded down to whole kilometres", unit="m")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -141,14 +159,25 @@ class BedConfig:
     manning: float = key(0.03, doc="Manning roughness n, uniform", unit="s/m^(1/3)", gt=0, le=0.5)
     manning_file: str | None = key(None, doc="Manning n per cell from an .npz/.h5 array manning (or n) of shape "
                                              "(ni, nj); replaces bed.manning")
+    raster: str | None = key(None, doc="bed from a terrain raster in crs.epsg (.asc ESRI ASCII grid; .tif GeoTIFF "
+                                       "with the extra gis) sampled bilinearly at the cell centres, instead of "
+                                       "slope and bars; relative to the scene file")
+    manning_raster: str | None = key(None, doc="Manning n per cell sampled like bed.raster from a raster of n "
+                                               "(.asc, .tif); replaces bed.manning")
 
     def check(self, path, given):
         if self.file is not None and self.point_bar:
             raise SceneError(join(path, "point_bar"), None, "cannot be combined with bed.file (the file holds the whole bed)")
         if self.file is not None and "z_outlet" in given:
             raise SceneError(join(path, "z_outlet"), self.z_outlet, "cannot be combined with bed.file")
-        if self.manning_file is not None and "manning" in given:
-            raise SceneError(join(path, "manning"), self.manning, "give bed.manning or bed.manning_file, not both")
+        if self.raster is not None:
+            for name in ("file", "z_outlet", "point_bar"):
+                if name in given:
+                    raise SceneError(join(path, name), None, "cannot be combined with bed.raster (it holds the whole bed)")
+        roughness = sorted({"manning", "manning_file", "manning_raster"} & given)
+        if len(roughness) > 1:
+            raise SceneError(join(path, roughness[1]), None, f"give one of bed.manning, bed.manning_file, "
+                                                             f"bed.manning_raster; given {', '.join(roughness)}")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -39,13 +39,20 @@ def _segments_cross(p, q, r, s) -> np.ndarray:
 
 def channel_crossing(grid: Grid) -> np.ndarray | None:
     """A point [m] where the channel crosses itself (a bank crosses a bank, its own or the other,
-    away from its neighbouring segments), or None. The segments are hashed on cells as large as the
-    longest one, so only segments in neighbouring cells are compared."""
-    banks = [grid.bank("eta_min"), grid.bank("eta_max")]
-    starts = np.concatenate([b[:-1] for b in banks])
-    ends = np.concatenate([b[1:] for b in banks])
-    owner = np.concatenate([np.full(len(b) - 1, k) for k, b in enumerate(banks)])
-    index = np.concatenate([np.arange(len(b) - 1) for b in banks])
+    away from its neighbouring segments), or None."""
+    return polylines_crossing([grid.bank("eta_min"), grid.bank("eta_max")])
+
+
+def polylines_crossing(lines, closed: bool = False) -> np.ndarray | None:
+    """A point [m] where polylines (each (n, 2)) cross or touch one another or themselves, away from a
+    segment's neighbours on its own line, or None; ``closed``: the one line given is a ring, its last
+    segment the neighbour of its first. The segments are hashed on cells as large as the longest one,
+    so only segments in neighbouring cells are compared."""
+    starts = np.concatenate([b[:-1] for b in lines])
+    ends = np.concatenate([b[1:] for b in lines])
+    owner = np.concatenate([np.full(len(b) - 1, k) for k, b in enumerate(lines)])
+    index = np.concatenate([np.arange(len(b) - 1) for b in lines])
+    ring = len(starts) if closed else -1  # segments 0 and ring - 1 are neighbours on a ring
     size = max(float(np.max(np.hypot(*(ends - starts).T))), 1e-9)
     cells = np.floor(np.minimum(starts, ends) / size).astype(np.int64)
     buckets: dict[tuple[int, int], list[int]] = {}
@@ -55,7 +62,8 @@ def channel_crossing(grid: Grid) -> np.ndarray | None:
     for (cx, cy), members in buckets.items():
         near = [m for dx in (-1, 0, 1) for dy in (-1, 0, 1) for m in buckets.get((cx + dx, cy + dy), ())]
         for a in members:
-            pairs += [(a, b) for b in near if b > a and not (owner[a] == owner[b] and abs(index[a] - index[b]) <= 1)]
+            pairs += [(a, b) for b in near if b > a and not (owner[a] == owner[b] and (
+                abs(index[a] - index[b]) <= 1 or abs(index[a] - index[b]) == ring - 1))]
     if not pairs:
         return None
     a, b = np.array(pairs).T

@@ -24,6 +24,7 @@ class Site:
     piers: tuple[PlacedPier, ...] = ()  # in scene order (pier 1 first)
     forest: tuple[PlacedPatch, ...] = ()
     release: LogPose | None = None  # the seeded poses of the logs at release; None without [logs]
+    origin: tuple[float, float] = (0.0, 0.0)  # map coordinates [m] of the local (0, 0) of every x, y here
 
     @property
     def trees(self) -> np.ndarray:

@@ -31,26 +31,27 @@ class PlacedPatch:
     trees: np.ndarray  # (n, 2) trunk centres [m]
 
 
-def pier_centre(grid: Grid, pier: PierConfig) -> np.ndarray:
-    """The pier's centre [m]: its (x, y), or the point at (s, eta) of the channel."""
+def pier_centre(grid: Grid, pier: PierConfig, origin=(0.0, 0.0)) -> np.ndarray:
+    """The pier's centre [m] in the grid's local coordinates: its (x, y) (map coordinates where the
+    scene names a CRS) less the local ``origin``, or the point at (s, eta) of the channel."""
     if pier.x is not None:
-        return np.array([pier.x, pier.y])
+        return np.array([pier.x - origin[0], pier.y - origin[1]])
     return np.asarray(grid.point_at(pier.s, pier.eta))
 
 
-def pier_heading(grid: Grid, pier: PierConfig) -> float:
+def pier_heading(grid: Grid, pier: PierConfig, centre: np.ndarray) -> float:
     """Angle of a rectangular pier's long side from +x [rad]: the local channel direction plus angle_deg."""
     if pier.s is not None:
         t = grid.tangent_at(pier.s)
     else:
-        i = int(np.argmin(np.hypot(grid.x_cell - pier.x, grid.y_cell - pier.y)) // grid.nj)
+        i = int(np.argmin(np.hypot(grid.x_cell - centre[0], grid.y_cell - centre[1])) // grid.nj)
         t = grid.tangent_at(grid.s_cell[i])
     return math.atan2(t[1], t[0]) + math.radians(pier.angle_deg or 0.0)
 
 
-def place_pier(grid: Grid, pier: PierConfig) -> PlacedPier:
-    centre = pier_centre(grid, pier)
-    return PlacedPier(pier, centre, None if pier.shape == "circle" else pier_heading(grid, pier),
+def place_pier(grid: Grid, pier: PierConfig, origin=(0.0, 0.0)) -> PlacedPier:
+    centre = pier_centre(grid, pier, origin)
+    return PlacedPier(pier, centre, None if pier.shape == "circle" else pier_heading(grid, pier, centre),
                       cell_of_point(grid, *centre))
 
 

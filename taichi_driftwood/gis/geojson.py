@@ -1,0 +1,72 @@
+"""GeoJSON files (read with the standard library's json): the bank lines of a river.
+
+A banks file is a FeatureCollection of two LineString features whose property ``bank`` is ``"left"``
+or ``"right"`` (looking downstream), each digitised from upstream to downstream, in the scene's
+projected CRS, which the file names in its ``crs`` member (as GDAL and QGIS write it).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .crs import GisError, check_epsg, epsg_of_geojson
+
+BANK_PROPERTY = "bank"
+BANK_NAMES = ("right", "left")  # eta_min, eta_max of the grid
+
+
+def read_geojson(path: str | Path, epsg: int) -> list[dict]:
+    """The features of a GeoJSON FeatureCollection in ``path``, its CRS checked to be EPSG:``epsg``."""
+    path = Path(path)
+    where = repr(str(path))
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as err:
+        raise GisError(f"{where}: {err.strerror or err}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise GisError(f"{where}: not valid JSON ({err})") from None
+    if not isinstance(data, dict) or data.get("type") != "FeatureCollection" or not isinstance(data.get("features"), list):
+        raise GisError(f"{where}: not a GeoJSON FeatureCollection (an object with type 'FeatureCollection' and a "
+                       f"'features' array)")
+    check_epsg(epsg_of_geojson(data, where), epsg, where)
+    for k, feature in enumerate(data["features"]):
+        if not isinstance(feature, dict) or not isinstance(feature.get("geometry"), dict):
+            raise GisError(f"{where}: feature {k + 1} is not a GeoJSON Feature with a geometry")
+    return data["features"]
+
+
+def line_coordinates(feature: dict, where: str) -> np.ndarray:
+    """(n, 2) x, y [m] of a LineString feature (a third coordinate, the elevation, is dropped)."""
+    geometry = feature["geometry"]
+    if geometry.get("type") != "LineString":
+        raise GisError(f"{where}: geometry type {geometry.get('type')!r}; a LineString is needed")
+    try:
+        xy = np.array([point[:2] for point in geometry["coordinates"]], dtype=np.float64)
+    except (KeyError, TypeError, ValueError):
+        raise GisError(f"{where}: coordinates must be an array of [x, y] numbers") from None
+    if xy.ndim != 2 or xy.shape[0] < 2 or xy.shape[1] != 2 or not np.all(np.isfinite(xy)):
+        raise GisError(f"{where}: a LineString needs at least 2 finite [x, y] points")
+    return xy
+
+
+def read_banks(path: str | Path, epsg: int) -> tuple[np.ndarray, np.ndarray]:
+    """(right, left) bank polylines (n, 2) [m] in map coordinates from a banks file."""
+    where = repr(str(path))
+    found = {}
+    for k, feature in enumerate(read_geojson(path, epsg)):
+        props = feature.get("properties") or {}
+        name = props.get(BANK_PROPERTY)
+        if name not in BANK_NAMES:
+            raise GisError(f"{where}: feature {k + 1} has properties.{BANK_PROPERTY} = {json.dumps(name)}; allowed "
+                           f"\"right\" or \"left\" (looking downstream)")
+        if name in found:
+            raise GisError(f"{where}: two features are the {name} bank; one each is needed")
+        found[name] = line_coordinates(feature, f"{where}, the {name} bank")
+    missing = [name for name in BANK_NAMES if name not in found]
+    if missing:
+        raise GisError(f"{where}: no {missing[0]} bank (a LineString feature with properties.{BANK_PROPERTY} = "
+                       f"\"{missing[0]}\")")
+    return found["right"], found["left"]
