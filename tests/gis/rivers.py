@@ -1,0 +1,81 @@
+"""Rivers written to real GIS files for the tests: GeoJSON bank lines and ESRI ASCII grids, and the
+shipped straight_uniform scene moved onto them (its channel given as banks, its bed as a DEM)."""
+
+from __future__ import annotations
+
+import copy
+import json
+import sys
+
+import numpy as np
+
+from taichi_driftwood.config import find_scene
+from taichi_driftwood.site import make_grid
+from taichi_driftwood.config import Scene
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:
+    import tomli as tomllib
+
+EPSG = 32654  # WGS 84 / UTM zone 54N
+UTM = (500000.0, 5000000.0)  # a UTM-sized offset [m]
+DEM_MARGIN = 3  # pixels of terrain beyond the banks on every side
+
+
+def crs_member(epsg: int) -> dict:
+    return {"type": "name", "properties": {"name": f"urn:ogc:def:crs:EPSG::{epsg}"}}
+
+
+def write_banks(path, right, left, epsg: int | None = EPSG) -> None:
+    """A banks file: two LineStrings with property bank = right/left (no crs member if epsg is None)."""
+    data = {"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"bank": name}, "geometry": {"type": "LineString",
+                                                                      "coordinates": np.asarray(line).tolist()}}
+        for name, line in (("right", right), ("left", left))]}
+    if epsg is not None:
+        data["crs"] = crs_member(epsg)
+    path.write_text(json.dumps(data))
+
+
+def write_ascii(path, west: float, south: float, cell: float, values: np.ndarray, nodata: float | None = None) -> None:
+    """An ESRI ASCII grid of ``values`` (nrows, ncols), row 0 the northernmost."""
+    nrows, ncols = values.shape
+    head = f"ncols {ncols}\nnrows {nrows}\nxllcorner {west!r}\nyllcorner {south!r}\ncellsize {cell!r}\n"
+    if nodata is not None:
+        head += f"NODATA_value {nodata!r}\n"
+    path.write_text(head + "\n".join(" ".join(repr(float(v)) for v in row) for row in values) + "\n")
+
+
+def pixel_centres(west: float, south: float, cell: float, shape) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y) of the pixel centres of a raster, each (nrows, ncols), row 0 the northernmost."""
+    nrows, ncols = shape
+    x = west + (np.arange(ncols) + 0.5) * cell
+    y = south + (nrows - 1 - np.arange(nrows) + 0.5) * cell
+    return np.meshgrid(x, y)
+
+
+def shipped(name: str = "straight_uniform") -> dict:
+    return tomllib.loads(find_scene(name).read_text())
+
+
+def on_files(tmp_path, offset=(0.0, 0.0), raw: dict | None = None, cell: float = 10.0) -> tuple[dict, Scene]:
+    """(raw scene, analytic scene): the shipped straight_uniform scene's channel written as GeoJSON banks
+    and its sloping bed as a planar ESRI ASCII DEM (DEM_MARGIN pixels beyond the banks), all shifted by
+    ``offset``, in a scene of kind banks; and the shipped scene itself, validated."""
+    raw = copy.deepcopy(raw or shipped())
+    analytic = Scene.from_dict(raw)
+    grid = make_grid(analytic.grid)
+    slope, z_out, x_out = analytic.bed.slope, analytic.bed.z_outlet, float(grid.x_cell[-1, 0])
+    ox, oy = offset
+    write_banks(tmp_path / "banks.geojson", grid.bank("eta_min") + offset, grid.bank("eta_max") + offset)
+    west, south = grid.x_node.min() - DEM_MARGIN * cell, grid.y_node.min() - DEM_MARGIN * cell
+    shape = (int(np.ceil((grid.y_node.max() - south) / cell)) + DEM_MARGIN,
+             int(np.ceil((grid.x_node.max() - west) / cell)) + DEM_MARGIN)
+    x, _ = pixel_centres(west, south, cell, shape)
+    write_ascii(tmp_path / "dem.asc", west + ox, south + oy, cell, z_out + slope * (x_out - x))
+    ds, nj = raw["grid"]["ds"], raw["grid"]["nj"]
+    raw["grid"] = {"kind": "banks", "banks": "banks.geojson", "ds": ds, "nj": nj}
+    raw["bed"] = {"raster": "dem.asc", "slope": slope, "manning": raw["bed"]["manning"]}
+    raw["crs"] = {"epsg": EPSG}
+    return raw, analytic
