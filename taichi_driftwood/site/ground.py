@@ -3,7 +3,6 @@ solver's local coordinates (map coordinates minus the local origin, where the sc
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 
@@ -159,12 +158,12 @@ def mean_width(right: np.ndarray, left: np.ndarray, length: float) -> float:
 
 
 def sampled(scene, key: str, grid: Grid, origin) -> np.ndarray:
-    """(ni, nj) the raster of ``bed.<key>`` sampled bilinearly at the cell centres of the local ``grid``."""
+    """(ni, nj) the raster of ``bed.<key>`` sampled bilinearly at the cell centres of the local ``grid``
+    (in map coordinates, so that an error names the points where the raster has them)."""
     path = getattr(scene.bed, key)
     try:
         raster = read_raster(path, needs_crs(scene, f"bed.{key}", path))
-        raster = dataclasses.replace(raster, west=raster.west - origin[0], north=raster.north - origin[1])
-        return raster.sample(grid.x_cell, grid.y_cell, what="cell centres")
+        return raster.sample(grid.x_cell + origin[0], grid.y_cell + origin[1], what="cell centres")
     except GisError as err:
         raise SceneError(f"bed.{key}", path, _reason(err, path)) from None
 

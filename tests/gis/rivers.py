@@ -41,9 +41,9 @@ def write_banks(path, right, left, epsg: int | None = EPSG) -> None:
 def write_ascii(path, west: float, south: float, cell: float, values: np.ndarray, nodata: float | None = None) -> None:
     """An ESRI ASCII grid of ``values`` (nrows, ncols), row 0 the northernmost."""
     nrows, ncols = values.shape
-    head = f"ncols {ncols}\nnrows {nrows}\nxllcorner {west!r}\nyllcorner {south!r}\ncellsize {cell!r}\n"
+    head = f"ncols {ncols}\nnrows {nrows}\nxllcorner {float(west)!r}\nyllcorner {float(south)!r}\ncellsize {float(cell)!r}\n"
     if nodata is not None:
-        head += f"NODATA_value {nodata!r}\n"
+        head += f"NODATA_value {float(nodata)!r}\n"
     path.write_text(head + "\n".join(" ".join(repr(float(v)) for v in row) for row in values) + "\n")
 
 
