@@ -35,7 +35,7 @@ def flow_drag(scene, site: Site) -> FlowDrag | None:
     # The solver has one C_D per term; the validator makes the piers (and the patches) agree.
     return FlowDrag(pier_width_cell=pier_width_cell(site.grid, site.piers) if scene.pier else None,
                     C_Db=scene.pier[0].C_D if scene.pier else 1.0,
-                    tree_density_cell=tree_density_cell(site.grid, scene.forest) if scene.forest else None,
+                    tree_density_cell=tree_density_cell(site.grid, site.forest) if scene.forest else None,
                     C_Dv=scene.forest[0].C_D if scene.forest else 1.0)
 
 

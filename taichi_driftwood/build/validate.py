@@ -29,7 +29,7 @@ def validate(scene) -> Site:
     _check_boundaries(scene)
     _check_initial(scene, grid)
     piers = _placed_piers(scene, grid, origin)
-    forest = _placed_forest(scene, grid)
+    forest = _placed_forest(scene, grid, origin)
     release = _checked_logs(scene, grid, z_bed) if scene.has_logs else None  # logs.count = 0: no logs
     return Site(grid, z_bed, manning, piers, forest, release, origin)
 
@@ -101,15 +101,17 @@ def _placed_piers(scene, grid, origin) -> tuple:
     return tuple(placed)
 
 
-def _placed_forest(scene, grid) -> tuple:
+def _placed_forest(scene, grid, origin) -> tuple:
     _check_same_drag_coefficient(scene.forest, "forest")
+    placed = []
     for k, patch in enumerate(scene.forest):
         at = f"forest[{k + 1}]"
-        if patch.s_end > grid.length + 1e-9:
+        if patch.s_end is not None and patch.s_end > grid.length + 1e-9:
             raise SceneError(f"{at}.s_end", patch.s_end, f"beyond the outlet; allowed s_end <= {grid.length:.6g} m")
-        if not np.any(tree_density_cell(grid, [patch]) > 0):
+        placed.append(place_patch(grid, patch, origin))
+        if not np.any(tree_density_cell(grid, placed[-1:]) > 0):
             raise SceneError(at, None, "the patch holds no cell centre; widen it or refine the grid")
-    return tuple(place_patch(grid, patch) for patch in scene.forest)
+    return tuple(placed)
 
 
 def _checked_logs(scene, grid, z_bed):

@@ -6,6 +6,7 @@ against the channel geometry live in :mod:`taichi_driftwood.build.validate`.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 from typing import ClassVar
@@ -166,18 +167,18 @@ class BedConfig:
                                                "(.asc, .tif); replaces bed.manning")
 
     def check(self, path, given):
-        if self.file is not None and self.point_bar:
-            raise SceneError(join(path, "point_bar"), None, "cannot be combined with bed.file (the file holds the whole bed)")
-        if self.file is not None and "z_outlet" in given:
-            raise SceneError(join(path, "z_outlet"), self.z_outlet, "cannot be combined with bed.file")
-        if self.raster is not None:
-            for name in ("file", "z_outlet", "point_bar"):
-                if name in given:
-                    raise SceneError(join(path, name), None, "cannot be combined with bed.raster (it holds the whole bed)")
-        roughness = sorted({"manning", "manning_file", "manning_raster"} & given)
+        # keys that hold other than their default (a validated scene read back writes every default out)
+        changed = {f.name for f in dataclasses.fields(self) if "doc" in f.metadata and getattr(self, f.name) != f.default}
+        for whole in ("file", "raster"):
+            if getattr(self, whole) is not None:
+                for name in sorted({"file", "z_outlet", "point_bar"} - {whole} & changed):
+                    raise SceneError(join(path, name), getattr(self, name),
+                                     f"cannot be combined with bed.{whole} (it holds the whole bed)")
+        roughness = sorted({"manning", "manning_file", "manning_raster"} & changed)
         if len(roughness) > 1:
-            raise SceneError(join(path, roughness[1]), None, f"give one of bed.manning, bed.manning_file, "
-                                                             f"bed.manning_raster; given {', '.join(roughness)}")
+            raise SceneError(join(path, roughness[1]), getattr(self, roughness[1]),
+                             f"give one of bed.manning, bed.manning_file, bed.manning_raster; given "
+                             f"{', '.join(roughness)}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -269,7 +270,7 @@ class InitialConfig:
 class PierConfig:
     KIND_KEY: ClassVar = "shape"
     KINDS: ClassVar = {"circle": {"diameter": REQUIRED},
-                       "rectangle": {"length": REQUIRED, "width": REQUIRED, "angle_deg": 0.0}}
+                       "rectangle": {"length": REQUIRED, "width": REQUIRED, "angle_deg": 0.0, "heading_deg": None}}
     shape: str = key(doc="plan shape of the pier", choices=tuple(KINDS))
     s: float | None = key(None, doc="position: centreline distance from the inlet (with eta)", unit="m", ge=0)
     eta: float | None = key(None, doc="position: fraction across, 0 at eta_min to 1 at eta_max (with s)", ge=0, le=1)
@@ -281,9 +282,14 @@ class PierConfig:
     width: float | None = key(None, doc="rectangle: side across the flow (at angle_deg = 0)", unit="m", gt=0, le=1e3)
     angle_deg: float | None = key(None, doc="rectangle: turn of the long side from the local downstream direction, "
                                             "anticlockwise", unit="deg", ge=-180, le=180)
+    heading_deg: float | None = key(None, doc="rectangle: direction of the long side on the map, from +x (east) "
+                                              "anticlockwise, instead of angle_deg", unit="deg", ge=-360, le=360)
     C_D: float = key(1.0, doc="drag coefficient C_Db of Eq. 17", gt=0, le=10)
 
     def check(self, path, given):
+        if {"angle_deg", "heading_deg"} <= given:
+            raise SceneError(join(path, "heading_deg"), self.heading_deg, "give angle_deg (from the channel) or "
+                                                                          "heading_deg (on the map), not both")
         along = {"s", "eta"} & given
         xy = {"x", "y"} & given
         if along and xy:
@@ -310,20 +316,34 @@ class PierConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class ForestConfig:
-    s_start: float = key(doc="centreline distance where the patch starts", unit="m", ge=0)
-    s_end: float = key(doc="centreline distance where the patch ends", unit="m", gt=0)
-    eta_from: float = key(doc="fraction across where the patch starts (0 = eta_min bank)", ge=0, le=1)
-    eta_to: float = key(doc="fraction across where the patch ends", ge=0, le=1)
+    ALONG: ClassVar = ("s_start", "s_end", "eta_from", "eta_to")
+    s_start: float | None = key(None, doc="centreline distance where the patch starts (with s_end, eta_from, eta_to)",
+                                unit="m", ge=0)
+    s_end: float | None = key(None, doc="centreline distance where the patch ends", unit="m", gt=0)
+    eta_from: float | None = key(None, doc="fraction across where the patch starts (0 = eta_min bank)", ge=0, le=1)
+    eta_to: float | None = key(None, doc="fraction across where the patch ends", ge=0, le=1)
+    polygon: tuple[tuple[float, float], ...] | None = key(
+        None, doc="the patch as a polygon [[x, y], ...] (map coordinates where the scene names a CRS), instead of "
+                  "s_start, s_end, eta_from, eta_to", unit="m", min_items=3)
     diameter: float = key(doc="trunk diameter", unit="m", gt=0, le=10)
     spacing: float = key(doc="distance between trunks on a square lattice (lambda = diameter / spacing^2)",
                          unit="m", gt=0, le=1e3)
     C_D: float = key(1.0, doc="drag coefficient C_Dv of Eq. 17", gt=0, le=10)
 
     def check(self, path, given):
-        if not self.s_end > self.s_start:
-            raise SceneError(join(path, "s_end"), self.s_end, f"must exceed s_start = {self.s_start:g} m")
-        if not self.eta_to > self.eta_from:
-            raise SceneError(join(path, "eta_to"), self.eta_to, f"must exceed eta_from = {self.eta_from:g}")
+        along = [name for name in self.ALONG if name in given]
+        if self.polygon is not None and along:
+            raise SceneError(join(path, along[0]), getattr(self, along[0]),
+                             "give the patch as s_start, s_end, eta_from, eta_to or as a polygon, not both")
+        if self.polygon is None:
+            missing = [name for name in self.ALONG if name not in given]
+            if missing:
+                raise SceneError(join(path, missing[0]), None, "required: a patch needs s_start, s_end, eta_from "
+                                                               "and eta_to, or a polygon")
+            if not self.s_end > self.s_start:
+                raise SceneError(join(path, "s_end"), self.s_end, f"must exceed s_start = {self.s_start:g} m")
+            if not self.eta_to > self.eta_from:
+                raise SceneError(join(path, "eta_to"), self.eta_to, f"must exceed eta_from = {self.eta_from:g}")
         if not self.spacing > self.diameter:
             raise SceneError(join(path, "spacing"), self.spacing,
                              f"trunks overlap; allowed spacing > diameter = {self.diameter:g} m")

@@ -5,10 +5,10 @@ from .bed import PointBar, sloping_bed
 from .generators import annulus, bend, from_centreline, perturbed, rotated, sine_meander, straight
 from .grid import Grid, GridError
 from .io import read_arrays, read_grid, write_grid
-from .points import cell_of_point, channel_crossing, distance_to_polyline, polylines_crossing
+from .points import cell_of_point, channel_crossing, distance_to_polyline, inside_polygon, polylines_crossing
 from .quality import GridQuality, grid_quality
 
 __all__ = ["Grid", "GridError", "GridQuality", "PointBar", "sloping_bed", "annulus", "bend", "between_banks",
            "from_centreline", "perturbed", "rotated", "sine_meander", "straight", "read_arrays", "read_grid",
            "write_grid", "cell_of_point", "channel_crossing", "distance_to_polyline", "grid_quality",
-           "polylines_crossing"]
+           "inside_polygon", "polylines_crossing"]

@@ -69,3 +69,15 @@ def polylines_crossing(lines, closed: bool = False) -> np.ndarray | None:
     a, b = np.array(pairs).T
     hit = _segments_cross(starts[a], ends[a], starts[b], ends[b])
     return None if not hit.any() else 0.5 * (starts[a[hit][0]] + ends[a[hit][0]])
+
+
+def inside_polygon(polygon: np.ndarray, x, y) -> np.ndarray:
+    """Whether each point (x, y) lies inside the polygon (n, 2) (even-odd rule, any orientation)."""
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    inside = np.zeros(np.broadcast(x, y).shape, dtype=bool)
+    for (xa, ya), (xb, yb) in zip(polygon, np.roll(polygon, -1, axis=0)):
+        straddles = (ya > y) != (yb > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            crossing = xa + (y - ya) * (xb - xa) / (yb - ya)
+        inside ^= straddles & (x < crossing)
+    return inside

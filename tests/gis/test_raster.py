@@ -43,8 +43,8 @@ def test_ascii_grid_sampling_is_exact_on_a_plane(tmp_path):
 
 
 def test_geotiff_sampling_is_exact_on_a_plane_and_its_crs_is_checked(tmp_path):
-    rasterio = pytest.importorskip("rasterio")
-    from rasterio.transform import from_origin
+    rasterio = pytest.importorskip("rasterio")  # the optional extra gis
+    from_origin = pytest.importorskip("rasterio.transform").from_origin
     west, north = UTM[0] - 3.0, UTM[1] + 1.0 + SHAPE[0] * CELL
     x, y = pixel_centres(west, north - SHAPE[0] * CELL, CELL, SHAPE)
     with rasterio.open(tmp_path / "dem.tif", "w", driver="GTiff", height=SHAPE[0], width=SHAPE[1], count=1,

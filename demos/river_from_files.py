@@ -1,0 +1,166 @@
+"""A river from GIS files, end to end: a terrain raster, bank lines and a bridge in map coordinates
+(UTM zone 54N, EPSG:32654), written here as the files a river engineer would bring, then checked,
+gridded and run with 24 logs.
+
+The river is synthetic (a sine-generated meander, 30 m wide, 400 m long, slope 1/200, a parabolic
+cross-section 0.4 m deeper at the centre than at the banks, cut into a floodplain 1.5 m above the
+banks) but every input goes through the real formats: the terrain as an ESRI ASCII grid (dem.asc,
+with its .prj), the banks as GeoJSON (banks.geojson), two bridge piers at their map coordinates in
+river.toml. What you should see: the grid generated between the banks (its quality printed: grid
+lines within a few degrees of orthogonal), the logs drifting down the two bends, some lodging at the
+bridge (span 10 m; logs of 8 and 12 m); the result in OUT/river.h5, x and y relative to the local
+origin printed (and stored in the result as ``local_origin``). docs/rivers.md walks through it.
+
+    python demos/river_from_files.py --out out/river
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+EPSG = 32654  # WGS 84 / UTM zone 54N
+ORIGIN = (480250.0, 4390600.0)  # where the synthetic river lies on the map [m]
+RIVER = dict(wavelength=400.0, max_angle_deg=40.0, n_bends=2, width=30.0)  # the planform [m, deg]
+SLOPE, Z_OUTLET, CHANNEL_DEPTH, FLOODPLAIN = 0.005, 100.0, 0.4, 1.5  # the terrain [-, m, m, m]
+PIXEL = 2.0  # terrain raster cell [m]
+BRIDGE_S, BRIDGE_ETA, PIER_DIAMETER = 300.0, (1 / 3, 2 / 3), 1.2  # piers: centreline distance, fractions across [m]
+
+SCENE = """# A river on GIS files, written by demos/river_from_files.py (docs/rivers.md)
+[scene]
+name = "river"
+description = "Synthetic meander on real-format files: ESRI ASCII terrain, GeoJSON banks, a two-pier bridge"
+
+[crs]
+epsg = {epsg}
+
+[grid]
+kind = "banks"
+banks = "banks.geojson"
+ds = 5.0
+nj = 12
+
+[bed]
+raster = "dem.asc"
+slope = {slope}
+manning = 0.03
+
+[boundary.xi_min]
+kind = "inflow_discharge"
+discharge = 45.0
+
+[boundary.xi_max]
+kind = "normal_depth"
+
+[initial]
+kind = "uniform"
+
+{piers}
+[logs]
+count = 24
+lengths = [8.0, 12.0]
+diameter = 0.3
+[logs.release]
+seed = 3
+s_start = 20.0
+s_end = 120.0
+eta_from = 0.15
+eta_to = 0.85
+start = 20.0
+
+[run]
+duration = 180.0
+
+[output]
+snapshot_interval = 10.0
+"""
+
+PIER = """[[pier]]
+shape = "circle"
+x = {x:.3f}
+y = {y:.3f}
+diameter = {d}
+"""
+
+PRJ = ('PROJCS["WGS 84 / UTM zone 54N",GEOGCS["WGS 84",DATUM["WGS_1984",SPHEROID["WGS 84",6378137,298.257223563]],'
+       'PRIMEM["Greenwich",0],UNIT["degree",0.0174532925199433],AUTHORITY["EPSG","4326"]],'
+       'PROJECTION["Transverse_Mercator"],PARAMETER["central_meridian",141],PARAMETER["scale_factor",0.9996],'
+       'PARAMETER["false_easting",500000],UNIT["metre",1],AUTHORITY["EPSG","32654"]]')
+
+
+def terrain(x: np.ndarray, y: np.ndarray, centre: np.ndarray, s_centre: np.ndarray) -> np.ndarray:
+    """Terrain [m] at map points: down the valley with the slope along the nearest centreline point,
+    a parabolic channel within the banks, the floodplain level beyond them."""
+    z = np.empty(x.shape)
+    flat = np.stack([x.ravel(), y.ravel()], axis=-1)
+    for k in range(0, len(flat), 4096):  # nearest centreline node, a block of points at a time
+        d = np.hypot(*(flat[k:k + 4096, None, :] - centre[None]).transpose(2, 0, 1))
+        near = np.argmin(d, axis=1)
+        across = np.minimum(d[np.arange(len(near)), near] / (0.5 * RIVER["width"]), 1.0)
+        rise = np.where(across < 1.0, CHANNEL_DEPTH * across ** 2, CHANNEL_DEPTH + FLOODPLAIN)
+        z.ravel()[k:k + 4096] = Z_OUTLET + SLOPE * (s_centre[-1] - s_centre[near]) + rise
+    return z
+
+
+def write_files(folder: Path) -> Path:
+    """dem.asc (+ .prj), banks.geojson and river.toml in ``folder``; returns the scene file."""
+    from taichi_driftwood.grid import sine_meander
+    folder.mkdir(parents=True, exist_ok=True)
+    plan = sine_meander(**RIVER, ds=1.0, nj=2)  # the planform, 1 m along, at (0, 0)
+    move = np.asarray(ORIGIN)
+    centre = np.stack(plan.centre_line(), axis=-1)
+    s_centre = plan.s_node_centre
+    crs = {"type": "name", "properties": {"name": f"urn:ogc:def:crs:EPSG::{EPSG}"}}
+    banks = {"type": "FeatureCollection", "crs": crs, "features": [
+        {"type": "Feature", "properties": {"bank": name},
+         "geometry": {"type": "LineString", "coordinates": np.round(plan.bank(side) + move, 3).tolist()}}
+        for name, side in (("right", "eta_min"), ("left", "eta_max"))]}
+    (folder / "banks.geojson").write_text(json.dumps(banks))
+    margin = RIVER["width"]
+    west, south = np.floor((plan.x_node.min() - margin, plan.y_node.min() - margin))
+    ncols = int(np.ceil((plan.x_node.max() + margin - west) / PIXEL))
+    nrows = int(np.ceil((plan.y_node.max() + margin - south) / PIXEL))
+    x = west + (np.arange(ncols) + 0.5) * PIXEL
+    y = south + (nrows - 1 - np.arange(nrows) + 0.5) * PIXEL  # row 0 the northernmost
+    z = terrain(*np.meshgrid(x, y), centre, s_centre)
+    header = (f"ncols {ncols}\nnrows {nrows}\nxllcorner {west + move[0]:.3f}\nyllcorner {south + move[1]:.3f}\n"
+              f"cellsize {PIXEL}\nNODATA_value -9999\n")
+    (folder / "dem.asc").write_text(header + "\n".join(" ".join(f"{v:.3f}" for v in row) for row in z) + "\n")
+    (folder / "dem.prj").write_text(PRJ)
+    piers = "\n".join(PIER.format(x=px + move[0], y=py + move[1], d=PIER_DIAMETER)
+                      for px, py in (plan.point_at(BRIDGE_S, eta) for eta in BRIDGE_ETA))
+    (folder / "river.toml").write_text(SCENE.format(epsg=EPSG, slope=SLOPE, piers=piers))
+    return folder / "river.toml"
+
+
+def build(folder: Path):
+    from taichi_driftwood.config import Scene
+    return Scene.from_toml(write_files(folder))
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--out", default="out/river", help="output folder (the GIS files go to OUT/files); a second run "
+                                                      "replaces its files")
+    p.add_argument("--files-only", action="store_true", help="write the files and check the scene, do not run it")
+    args = p.parse_args(argv)
+    out = Path(args.out)
+    scene = build(out / "files")
+    from taichi_driftwood.build import validate
+    from taichi_driftwood.grid import grid_quality
+    site = validate(scene)
+    print(f"{scene.source_path}: {site.grid.ni} x {site.grid.nj} cells between the banks; {grid_quality(site.grid)}")
+    print(f"local origin: x = {site.origin[0]:.0f} m, y = {site.origin[1]:.0f} m (EPSG:{scene.crs.epsg})")
+    if args.files_only:
+        return 0
+    from taichi_driftwood import runtime
+    runtime.init("cpu", "f64")
+    from taichi_driftwood.demo.driftwood import print_summary, run_demo
+    print_summary(run_demo(scene, out, site=site))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
