@@ -212,6 +212,7 @@ def _merged(base: dict, overrides: dict) -> dict:
 
 
 _FILE_KEYS = (("grid", "file"), ("bed", "file"), ("bed", "manning_file"), ("initial", "file"))
+_ARRAY_SUFFIXES = (".npz", ".h5", ".hdf5", ".csv")  # .csv: an iRIC grid CSV (taichi_driftwood.grid.io)
 _GIS_FILE_KEYS = (("grid", "banks"), ("bed", "raster"), ("bed", "manning_raster"))  # formats: taichi_driftwood.gis
 
 
@@ -224,8 +225,8 @@ def _resolve_files(scene: Scene, base: Path) -> Scene:
         path = (base / value).resolve()
         if not path.is_file():
             raise SceneError(f"{section}.{name}", value, f"no such file (looked for {str(path)!r})")
-        if (section, name) in _FILE_KEYS and path.suffix not in (".npz", ".h5", ".hdf5"):
-            raise SceneError(f"{section}.{name}", value, "allowed suffixes are .npz, .h5, .hdf5")
+        if (section, name) in _FILE_KEYS and path.suffix not in _ARRAY_SUFFIXES:
+            raise SceneError(f"{section}.{name}", value, f"allowed suffixes are {', '.join(_ARRAY_SUFFIXES)}")
         scene = dataclasses.replace(scene, **{section: dataclasses.replace(sub, **{name: str(path)})})
     return scene
 

@@ -90,8 +90,8 @@ class GridConfig:
     n_bends: int | None = key(None, doc="sine_meander: number of bends (half wavelengths)", ge=1, le=1000)
     points: tuple[tuple[float, float], ...] | None = key(
         None, doc="centreline: polyline [[x, y], ...] of the channel centre, downstream order", unit="m", min_items=2)
-    file: str | None = key(None, doc="file: .npz or .h5 with node arrays x_node, y_node (ni+1, nj+1); "
-                                     "relative to the scene file")
+    file: str | None = key(None, doc="file: .npz or .h5 with node arrays x_node, y_node (ni+1, nj+1), or an iRIC "
+                                     "grid CSV (I, J, X, Y, N_Elevation; docs/rivers.md); relative to the scene file")
     banks: str | None = key(None, doc="banks: GeoJSON of the left and right bank lines (LineStrings with property "
                                       "bank = 'left' or 'right', digitised downstream, in crs.epsg); the grid is "
                                       "generated between them (docs/rivers.md); relative to the scene file")
@@ -155,11 +155,12 @@ class BedConfig:
                                 "normal-depth slope", ge=-0.5, le=0.5)
     z_outlet: float = key(0.0, doc="bed elevation at the outlet section", unit="m", ge=-1e4, le=1e4)
     point_bar: tuple[PointBarConfig, ...] = key((), doc="raised bars along a bank ([[bed.point_bar]] tables)")
-    file: str | None = key(None, doc="bed from an .npz/.h5 array z_bed (or z_b) of shape (ni, nj) instead of slope "
-                                     "and bars; relative to the scene file")
+    file: str | None = key(None, doc="bed from an .npz/.h5 array z_bed (or z_b) of shape (ni, nj), or an iRIC grid "
+                                     "CSV (its node elevations averaged to the cells), instead of slope and bars; "
+                                     "relative to the scene file")
     manning: float = key(0.03, doc="Manning roughness n, uniform", unit="s/m^(1/3)", gt=0, le=0.5)
     manning_file: str | None = key(None, doc="Manning n per cell from an .npz/.h5 array manning (or n) of shape "
-                                             "(ni, nj); replaces bed.manning")
+                                             "(ni, nj), or an iRIC grid CSV's C_roughness_cell; replaces bed.manning")
     raster: str | None = key(None, doc="bed from a terrain raster in crs.epsg (.asc ESRI ASCII grid; .tif GeoTIFF "
                                        "with the extra gis) sampled bilinearly at the cell centres, instead of "
                                        "slope and bars; relative to the scene file")
