@@ -68,12 +68,13 @@ def place_pier(grid: Grid, pier: PierConfig, origin=(0.0, 0.0)) -> PlacedPier:
 
 def tree_positions(grid: Grid, patch: ForestConfig, polygon: np.ndarray | None = None) -> np.ndarray:
     """(n, 2) trunk centres [m] of a patch: a square lattice at ``spacing`` in (s, distance across), or
-    in (x, y) within its local ``polygon``."""
+    in (x, y) within its local ``polygon`` and the channel."""
     if polygon is not None:
         lo, hi = polygon.min(axis=0), polygon.max(axis=0)
         xx, yy = np.meshgrid(np.arange(lo[0] + 0.5 * patch.spacing, hi[0], patch.spacing),
                              np.arange(lo[1] + 0.5 * patch.spacing, hi[1], patch.spacing), indexing="ij")
-        keep = inside_polygon(polygon, xx, yy)
+        outline = np.concatenate([grid.bank("eta_min"), grid.bank("eta_max")[::-1]])
+        keep = inside_polygon(polygon, xx, yy) & inside_polygon(outline, xx, yy)
         return np.stack([xx[keep], yy[keep]], axis=-1)
     width = float(np.mean(grid.length_xiface.sum(axis=1)))
     s = np.arange(patch.s_start + 0.5 * patch.spacing, patch.s_end, patch.spacing)
