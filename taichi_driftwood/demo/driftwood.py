@@ -133,7 +133,8 @@ def run_demo(scene, out_dir: Path, progress: bool = True, frame_interval: float 
         reference.cancel()
     if z_without is None:
         z_without = reference_surface(scene, site, sim.clock.time)
-    s_piers = float(np.mean([p.s for p in scene.pier if p.s is not None] or [grid.length / 2]))
+    s_piers = float(np.mean([p.config.s if p.config.s is not None else grid.s_cell[p.cell[0]]  # placed by x, y
+                             for p in site.piers] or [grid.length / 2]))
     profile_eta = 0.3 if scene.name == "bend" else 0.9  # between piers 1 and 2; or pier 4 and the inner bank
     profile_figure(out_dir / "profiles.png", grid, z_with, z_without, profile_eta, s_piers - 10.0,
                    (s_piers - 150.0, s_piers + 60.0),

@@ -69,3 +69,12 @@ def test_a_tree_polygon_in_map_coordinates_is_the_patch_along_the_channel(tmp_pa
 def test_a_patch_is_given_one_way(patch, message):
     with pytest.raises(SceneError, match=message):
         Scene.from_dict({**shipped(), "forest": [patch]})
+
+
+def test_a_tree_polygon_over_the_bank_keeps_only_the_trunks_in_the_channel():
+    raw = shipped()  # 50 m wide along +x: the left bank at y = 25 m
+    polygon = [[100.0, 10.5], [120.0, 10.5], [120.0, 40.0], [100.0, 40.0]]
+    site = validate(Scene.from_dict({**raw, "forest": [{**TREES, "polygon": polygon}]}))
+    trees = site.forest[0].trees
+    assert len(trees) == 10 * 7  # x = 101..119, y = 11.5..23.5 of the lattice 11.5..39.5
+    assert np.all(trees[:, 1] < 25.0) and np.all(trees[:, 1] > 10.5)
