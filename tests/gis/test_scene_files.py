@@ -114,3 +114,22 @@ def test_nodata_inside_the_channel_is_refused(tmp_path):
     needing = np.sum((np.abs(grid.x_cell - x[r, c]) < cell) & (np.abs(grid.y_cell - y[r, c]) < cell))
     assert needing > 0
     refused(tmp_path, raw, DEM_KEY + rf"{needing} cell centres on nodata pixels \(first at x = ")
+
+
+def test_roughness_from_a_raster_is_sampled_at_the_cell_centres_and_must_be_positive(tmp_path):
+    raw, analytic = on_files(tmp_path)
+    header = (tmp_path / "dem.asc").read_text().splitlines()[:5]
+    west, south, cell = (float(line.split()[1]) for line in header[2:5])
+    shape = (int(header[1].split()[1]), int(header[0].split()[1]))
+    x, y = pixel_centres(west, south, cell, shape)
+    write_ascii(tmp_path / "n.asc", west, south, cell, 0.03 + 1e-5 * x)  # rougher downstream, planar
+    raw["bed"] = {**raw["bed"], "manning_raster": "n.asc"}
+    del raw["bed"]["manning"]
+    site = validate(Scene.from_dict(raw, base_dir=tmp_path))
+    assert np.max(np.abs(site.manning - (0.03 + 1e-5 * site.grid.x_cell))) < 1e-12
+    write_ascii(tmp_path / "n.asc", west, south, cell, 0.03 - 1e-4 * x)  # n < 0 below the outlet
+    refused(tmp_path, raw, r'^bed\.manning_raster = "[^"]*n\.asc": Manning n must be > 0 in every cell$')
+    raw["bed"]["manning"] = 0.02
+    with pytest.raises(SceneError, match=r"^bed\.manning_raster = .*: give one of bed\.manning, bed\.manning_file, "
+                                         r"bed\.manning_raster; given manning, manning_raster$"):
+        Scene.from_dict(raw, base_dir=tmp_path)
