@@ -16,8 +16,9 @@ from pathlib import Path
 
 from .errors import SceneError
 from .presets import DEFAULT, LOG_DIAMETER_DEFAULT, PRESETS, Diameters
-from .sections import (BedConfig, BoundariesConfig, CrsConfig, DemConfig, FlowConfig, ForestConfig, GridConfig, InitialConfig,
-                       LogsConfig, NumericsConfig, OutputConfig, PierConfig, RunConfig, RuntimeConfig, SceneInfo)
+from .sections import (BedConfig, BoundariesConfig, CrsConfig, DemConfig, FlowConfig, ForestConfig, GridConfig,
+                       InitialConfig, LogsConfig, NumericsConfig, OutputConfig, PierConfig, RunConfig, RuntimeConfig,
+                       SceneInfo)
 from .spec import key, parse_section
 from .toml_text import dumps
 

@@ -28,7 +28,8 @@ def read_geojson(path: str | Path, epsg: int) -> list[dict]:
         raise GisError(f"{where}: {err.strerror or err}") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as err:
         raise GisError(f"{where}: not valid JSON ({err})") from None
-    if not isinstance(data, dict) or data.get("type") != "FeatureCollection" or not isinstance(data.get("features"), list):
+    collection = isinstance(data, dict) and data.get("type") == "FeatureCollection"
+    if not (collection and isinstance(data.get("features"), list)):
         raise GisError(f"{where}: not a GeoJSON FeatureCollection (an object with type 'FeatureCollection' and a "
                        f"'features' array)")
     check_epsg(epsg_of_geojson(data, where), epsg, where)

@@ -70,6 +70,7 @@ def test_banks_in_a_missing_or_wrong_crs_are_refused(tmp_path, case, crs, messag
 @pytest.mark.parametrize("case, text, message", [
     ("not JSON", '{"type": "FeatureCollection", "features": [', r"not valid JSON"),
     ("not a collection", '{"type": "Feature", "geometry": null}', r"not a GeoJSON FeatureCollection"),
+    ("an array", '[]', r"not a GeoJSON FeatureCollection"),
 ])
 def test_malformed_geojson_is_refused(tmp_path, case, text, message):
     raw, _ = on_files(tmp_path)
