@@ -29,14 +29,14 @@ RELEASE_PACKING_LIMIT = 0.3  # largest fraction of the release region the logs' 
 def validate(scene) -> Site:
     """The scene's Site, laid out and checked; a scene that breaks a rule raises SceneError (one line)."""
     _check_output_rows(scene)
-    grid, z_bed, manning = ground(scene)
+    grid, z_bed, manning, origin = ground(scene)
     _check_channel(scene, grid)
     _check_boundaries(scene, manning)
     _check_initial(scene, grid, manning)
-    piers = _placed_piers(scene, grid)
-    forest = _placed_forest(scene, grid)
+    piers = _placed_piers(scene, grid, origin)
+    forest = _placed_forest(scene, grid, origin)
     release = _checked_logs(scene, grid, z_bed, _fixed_circles(piers, forest)) if scene.has_logs else None  # count 0: none
-    return Site(grid, z_bed, manning, piers, forest, release)
+    return Site(grid, z_bed, manning, piers, forest, release, origin)
 
 
 def _check_output_rows(scene) -> None:
@@ -107,7 +107,7 @@ def _check_same_drag_coefficient(items, name: str) -> None:
                                                          f"({items[0].C_D:g}); different values are not supported yet")
 
 
-def _placed_piers(scene, grid) -> tuple:
+def _placed_piers(scene, grid, origin) -> tuple:
     _check_same_drag_coefficient(scene.pier, "pier")
     placed = []
     banks = [grid.bank("eta_min"), grid.bank("eta_max")]
@@ -116,10 +116,10 @@ def _placed_piers(scene, grid) -> tuple:
         at = f"pier[{k + 1}]"
         if pier.s is not None and pier.s > grid.length:
             raise SceneError(f"{at}.s", pier.s, f"beyond the outlet; allowed 0 <= s <= {grid.length:.6g} m")
-        placed_pier = place_pier(grid, pier)
+        placed_pier = place_pier(grid, pier, origin)
         x, y = placed_pier.centre
         if placed_pier.cell is None:
-            raise SceneError(f"{at}.x", [round(x, 3), round(y, 3)], "the pier's centre (x, y) lies outside the channel")
+            raise SceneError(f"{at}.x", [pier.x, pier.y], "the pier's centre (x, y) lies outside the channel")
         clearance = min(distance_to_polyline(p, x, y) for p in banks + sections)
         if clearance < pier.half_extent:
             where = f"{at}.eta" if pier.eta is not None else f"{at}.x"
@@ -133,15 +133,17 @@ def _placed_piers(scene, grid) -> tuple:
     return tuple(placed)
 
 
-def _placed_forest(scene, grid) -> tuple:
+def _placed_forest(scene, grid, origin) -> tuple:
     _check_same_drag_coefficient(scene.forest, "forest")
+    placed = []
     for k, patch in enumerate(scene.forest):
         at = f"forest[{k + 1}]"
-        if patch.s_end > grid.length + 1e-9:
+        if patch.s_end is not None and patch.s_end > grid.length + 1e-9:
             raise SceneError(f"{at}.s_end", patch.s_end, f"beyond the outlet; allowed s_end <= {grid.length:.6g} m")
-        if not np.any(tree_density_cell(grid, [patch]) > 0):
+        placed.append(place_patch(grid, patch, origin))
+        if not np.any(tree_density_cell(grid, placed[-1:]) > 0):
             raise SceneError(at, None, "the patch holds no cell centre; widen it or refine the grid")
-    return tuple(place_patch(grid, patch) for patch in scene.forest)
+    return tuple(placed)
 
 
 def _fixed_circles(piers, forest) -> np.ndarray:

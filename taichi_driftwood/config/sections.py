@@ -6,6 +6,7 @@ against the channel geometry live in :mod:`taichi_driftwood.build.validate`.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 from typing import ClassVar
@@ -63,6 +64,7 @@ class GridConfig:
                          "width": REQUIRED, "ds": None, "aspect": None, "nj": REQUIRED},
         "centreline": {"points": REQUIRED, "width": REQUIRED, "ds": None, "aspect": None, "nj": REQUIRED},
         "file": {"file": REQUIRED},
+        "banks": {"banks": REQUIRED, "ds": None, "aspect": None, "nj": REQUIRED},
     }
     kind: str = key(doc="grid generator", choices=tuple(KINDS))
     width: float | None = key(None, doc="channel width", unit="m", gt=0, le=1e5)
@@ -88,8 +90,11 @@ class GridConfig:
     n_bends: int | None = key(None, doc="sine_meander: number of bends (half wavelengths)", ge=1, le=1000)
     points: tuple[tuple[float, float], ...] | None = key(
         None, doc="centreline: polyline [[x, y], ...] of the channel centre, downstream order", unit="m", min_items=2)
-    file: str | None = key(None, doc="file: .npz or .h5 with node arrays x_node, y_node (ni+1, nj+1); "
-                                     "relative to the scene file")
+    file: str | None = key(None, doc="file: .npz or .h5 with node arrays x_node, y_node (ni+1, nj+1), or an iRIC "
+                                     "grid CSV (I, J, X, Y, N_Elevation; docs/rivers.md); relative to the scene file")
+    banks: str | None = key(None, doc="banks: GeoJSON of the left and right bank lines (LineStrings with property "
+                                      "bank = 'left' or 'right', digitised downstream, in crs.epsg); the grid is "
+                                      "generated between them (docs/rivers.md); relative to the scene file")
 
     def check(self, path, given):
         if self.kind == "bend" and not self.radius > 0.5 * self.width:
@@ -97,7 +102,10 @@ class GridConfig:
                              f"must exceed grid.width/2 = {0.5 * self.width:g} m or the inner-bank cells invert")
         if self.kind == "bend" and self.angle_deg == 0:
             raise SceneError(join(path, "angle_deg"), self.angle_deg, "a bend must turn; use kind = 'straight'")
-        if self.kind != "file":
+        if self.kind == "banks" and self.ds is None and self.aspect is None:
+            raise SceneError(join(path, "ds"), None, "required when grid.kind = 'banks': give grid.ds, or grid.aspect "
+                                                     "(cell length / mean cell width across)")
+        if self.kind not in ("file", "banks"):
             return self._with_cell_length(path)
 
     def _with_cell_length(self, path):
@@ -114,6 +122,17 @@ class GridConfig:
         if self.aspect is not None and abs(self.aspect - aspect) <= 1e-12 * aspect:
             return self  # the aspect ds was derived from (a validated scene read back): kept bit for bit
         return replace(self, aspect=aspect)
+
+
+@dataclass(frozen=True, kw_only=True)
+class CrsConfig:
+    epsg: int = key(doc="EPSG code of the projected CRS (in metres) of the scene's map coordinates (grid.points, "
+                        "pier x, y, crs.origin) and of its GIS files, each file's own CRS checked against it; stored "
+                        "with the result", ge=1024, le=999999)
+    origin: tuple[float, float] | None = key(
+        None, doc="map coordinates [x, y] of the local origin: the solver, and the result, work in x - origin "
+                  "(so f32 keeps millimetres on a UTM-sized river); absent: the south-west corner of the grid's "
+                  "bounding box rounded down to whole kilometres", unit="m")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -136,22 +155,35 @@ class BedConfig:
                                 "normal-depth slope", ge=-0.5, le=0.5)
     z_outlet: float = key(0.0, doc="bed elevation at the outlet section", unit="m", ge=-1e4, le=1e4)
     point_bar: tuple[PointBarConfig, ...] = key((), doc="raised bars along a bank ([[bed.point_bar]] tables)")
-    file: str | None = key(None, doc="bed from an .npz/.h5 array z_bed (or z_b) of shape (ni, nj) instead of slope "
-                                     "and bars; relative to the scene file")
+    file: str | None = key(None, doc="bed from an .npz/.h5 array z_bed (or z_b) of shape (ni, nj), or an iRIC grid "
+                                     "CSV (its node elevations averaged to the cells), instead of slope and bars; "
+                                     "relative to the scene file")
     manning: float = key(0.03, doc="Manning roughness n, uniform (0: frictionless)", unit="s/m^(1/3)", ge=0, le=0.5)
     bank_friction: bool = key(False, doc="Manning friction on the banks too: the bed shear takes the hydraulic radius "
                                          "R = A/P of each cross-section, P the wetted bed width plus the depth at each "
                                          "wall bank (flumes, narrow channels); false: R = h (a wide channel)")
     manning_file: str | None = key(None, doc="Manning n per cell from an .npz/.h5 array manning (or n) of shape "
-                                             "(ni, nj), n >= 0 (0: frictionless); replaces bed.manning")
+                                             "(ni, nj), or an iRIC grid CSV's C_roughness_cell, n >= 0 (0: "
+                                             "frictionless); replaces bed.manning")
+    raster: str | None = key(None, doc="bed from a terrain raster in crs.epsg (.asc ESRI ASCII grid; .tif GeoTIFF "
+                                       "with the extra gis) sampled bilinearly at the cell centres, instead of "
+                                       "slope and bars; relative to the scene file")
+    manning_raster: str | None = key(None, doc="Manning n per cell sampled like bed.raster from a raster of n "
+                                               "(.asc, .tif), n >= 0; replaces bed.manning")
 
     def check(self, path, given):
-        if self.file is not None and self.point_bar:
-            raise SceneError(join(path, "point_bar"), None, "cannot be combined with bed.file (the file holds the whole bed)")
-        if self.file is not None and "z_outlet" in given:
-            raise SceneError(join(path, "z_outlet"), self.z_outlet, "cannot be combined with bed.file")
-        if self.manning_file is not None and "manning" in given:
-            raise SceneError(join(path, "manning"), self.manning, "give bed.manning or bed.manning_file, not both")
+        # keys that hold other than their default (a validated scene read back writes every default out)
+        changed = {f.name for f in dataclasses.fields(self) if "doc" in f.metadata and getattr(self, f.name) != f.default}
+        for whole in ("file", "raster"):
+            if getattr(self, whole) is not None:
+                for name in sorted({"file", "z_outlet", "point_bar"} - {whole} & changed):
+                    raise SceneError(join(path, name), getattr(self, name),
+                                     f"cannot be combined with bed.{whole} (it holds the whole bed)")
+        roughness = sorted({"manning", "manning_file", "manning_raster"} & changed)
+        if len(roughness) > 1:
+            raise SceneError(join(path, roughness[1]), getattr(self, roughness[1]),
+                             f"give one of bed.manning, bed.manning_file, bed.manning_raster; given "
+                             f"{', '.join(roughness)}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -249,7 +281,7 @@ class InitialConfig:
 class PierConfig:
     KIND_KEY: ClassVar = "shape"
     KINDS: ClassVar = {"circle": {"diameter": REQUIRED},
-                       "rectangle": {"length": REQUIRED, "width": REQUIRED, "angle_deg": 0.0}}
+                       "rectangle": {"length": REQUIRED, "width": REQUIRED, "angle_deg": 0.0, "heading_deg": None}}
     shape: str = key(doc="plan shape of the pier", choices=tuple(KINDS))
     s: float | None = key(None, doc="position: centreline distance from the inlet (with eta)", unit="m", ge=0)
     eta: float | None = key(None, doc="position: fraction across, 0 at eta_min to 1 at eta_max (with s)", ge=0, le=1)
@@ -261,9 +293,14 @@ class PierConfig:
     width: float | None = key(None, doc="rectangle: side across the flow (at angle_deg = 0)", unit="m", gt=0, le=1e3)
     angle_deg: float | None = key(None, doc="rectangle: turn of the long side from the local downstream direction, "
                                             "anticlockwise", unit="deg", ge=-180, le=180)
+    heading_deg: float | None = key(None, doc="rectangle: direction of the long side on the map, from +x (east) "
+                                              "anticlockwise, instead of angle_deg", unit="deg", ge=-360, le=360)
     C_D: float = key(1.0, doc="drag coefficient C_Db of Eq. 17", gt=0, le=10)
 
     def check(self, path, given):
+        if {"angle_deg", "heading_deg"} <= given:
+            raise SceneError(join(path, "heading_deg"), self.heading_deg, "give angle_deg (from the channel) or "
+                                                                          "heading_deg (on the map), not both")
         along = {"s", "eta"} & given
         xy = {"x", "y"} & given
         if along and xy:
@@ -290,20 +327,34 @@ class PierConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class ForestConfig:
-    s_start: float = key(doc="centreline distance where the patch starts", unit="m", ge=0)
-    s_end: float = key(doc="centreline distance where the patch ends", unit="m", gt=0)
-    eta_from: float = key(doc="fraction across where the patch starts (0 = eta_min bank)", ge=0, le=1)
-    eta_to: float = key(doc="fraction across where the patch ends", ge=0, le=1)
+    ALONG: ClassVar = ("s_start", "s_end", "eta_from", "eta_to")
+    s_start: float | None = key(None, doc="centreline distance where the patch starts (with s_end, eta_from, eta_to)",
+                                unit="m", ge=0)
+    s_end: float | None = key(None, doc="centreline distance where the patch ends", unit="m", gt=0)
+    eta_from: float | None = key(None, doc="fraction across where the patch starts (0 = eta_min bank)", ge=0, le=1)
+    eta_to: float | None = key(None, doc="fraction across where the patch ends", ge=0, le=1)
+    polygon: tuple[tuple[float, float], ...] | None = key(
+        None, doc="the patch as a polygon [[x, y], ...] (map coordinates where the scene names a CRS), instead of "
+                  "s_start, s_end, eta_from, eta_to", unit="m", min_items=3)
     diameter: float = key(doc="trunk diameter", unit="m", gt=0, le=10)
     spacing: float = key(doc="distance between trunks on a square lattice (lambda = diameter / spacing^2)",
                          unit="m", gt=0, le=1e3)
     C_D: float = key(1.0, doc="drag coefficient C_Dv of Eq. 17", gt=0, le=10)
 
     def check(self, path, given):
-        if not self.s_end > self.s_start:
-            raise SceneError(join(path, "s_end"), self.s_end, f"must exceed s_start = {self.s_start:g} m")
-        if not self.eta_to > self.eta_from:
-            raise SceneError(join(path, "eta_to"), self.eta_to, f"must exceed eta_from = {self.eta_from:g}")
+        along = [name for name in self.ALONG if name in given]
+        if self.polygon is not None and along:
+            raise SceneError(join(path, along[0]), getattr(self, along[0]),
+                             "give the patch as s_start, s_end, eta_from, eta_to or as a polygon, not both")
+        if self.polygon is None:
+            missing = [name for name in self.ALONG if name not in given]
+            if missing:
+                raise SceneError(join(path, missing[0]), None, "required: a patch needs s_start, s_end, eta_from "
+                                                               "and eta_to, or a polygon")
+            if not self.s_end > self.s_start:
+                raise SceneError(join(path, "s_end"), self.s_end, f"must exceed s_start = {self.s_start:g} m")
+            if not self.eta_to > self.eta_from:
+                raise SceneError(join(path, "eta_to"), self.eta_to, f"must exceed eta_from = {self.eta_from:g}")
         if not self.spacing > self.diameter:
             raise SceneError(join(path, "spacing"), self.spacing,
                              f"trunks overlap; allowed spacing > diameter = {self.diameter:g} m")
