@@ -2,8 +2,9 @@
 
 Every model object (flow solver, log system, coupler) keeps its state in Taichi fields, as attributes
 of its own or of the helper objects it owns (the neighbour hash, the element locator). A checkpoint
-takes every field but the constants a class names in ``CONSTANT_FIELDS`` (bed, roughness, grid
-metrics, element shapes and masses, obstacles): those are rebuilt from the scene, which the
+takes the state, not the constants: the flow's FlowState, and of the other objects every field
+but those their class names in ``CONSTANT_FIELDS`` (element shapes and masses, grid nodes; the
+obstacles are not saved at all). The constants are rebuilt from the scene, which the
 checkpoint stores and a restart must match, by the same deterministic build, so a restored run
 continues bit for bit (tests/test_checkpoint.py).
 """

@@ -118,7 +118,7 @@ def test_checkpoint_of_another_scene_is_refused(tmp_path):
     state, attrs = read_checkpoint(path)
     assert attrs["time"] == 0.0 and "flow" in state["model"] and "logs" not in state["model"]
     saved = state["model"]["flow"]["fields"]
-    assert "h" in saved and not set(saved) & set(type(sim.flow).CONSTANT_FIELDS)   # the bed, the metrics: rebuilt
+    assert sorted(saved) == ["h", "hu", "hv", "log_force"]   # the FlowState: the bed and the metrics are rebuilt
 
     more = Scene.from_text(SCENE.replace("discharge = 40.0", "discharge = 44.0"))
     other = build_simulation(more, with_logs=False)

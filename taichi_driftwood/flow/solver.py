@@ -27,7 +27,6 @@ import taichi as ti
 
 from .. import runtime
 from ..grid import Grid
-from ..state import field_arrays, load_field_arrays
 from .boundaries import SIDES, BoundaryKind, BoundarySpec, complete, conveyance, critical_depth, side_cells
 from .diagnostics import DIAG_CLIPPED, DIAG_COURANT, DIAG_SIDE_FLUX, DIAG_SIZE, VolumeLedger
 from .params import FlowDrag, FlowParams, Order, Turbulence
@@ -35,6 +34,7 @@ from .reconstruction import hydrostatic_depths, limited_slope
 from .riemann import hllc_flux, physical_flux, wall_flux
 from .sources import (eddy_viscosity, implicit_resistance, manning_resistance, manning_resistance_radius,
                       pier_resistance, vegetation_resistance)
+from .state import FlowState
 
 XI_MIN, XI_MAX, ETA_MIN, ETA_MAX = range(4)  # side indices, in SIDES order
 INWARD_SIGN = (1.0, -1.0, 1.0, -1.0)  # face normal (towards +i or +j) . inward normal, per side
@@ -80,10 +80,6 @@ class FlowSolver:
     every stage it runs, stores the maximum in ``max_courant`` and, above ``params.courant_limit``
     (or on NaN), restores the state of the start of the step and raises :class:`CourantError`.
     """
-
-    # the model's fields, set once from the grid, bed and scene: a checkpoint leaves them out (state.field_arrays)
-    CONSTANT_FIELDS = ("z_bed", "manning", "area_cell", "metric_cell", "length_xiface", "normal_xiface",
-                       "length_etaface", "normal_etaface", "pier_width_cell", "tree_density_cell", "side_constant")
 
     def __init__(self, grid: Grid, z_bed, manning, params: FlowParams | None = None,
                  boundaries: dict[str, BoundarySpec] | None = None, drag: FlowDrag | None = None):
@@ -137,15 +133,9 @@ class FlowSolver:
         self.side_constant = ti.field(float, len(SIDES))  # INFLOW, STAGE: level [m]; NORMAL_DEPTH: sqrt(slope)
         self._pending.append((self.side_constant, np.array([_side_constant(spec) for spec in self.boundaries])))
 
-        # --- state: evolves ----------------------------------------------------------------------
-        self.h = ti.field(float, shape)  # depth [m]
-        self.hu = ti.field(float, shape)  # unit discharge x [m2/s]
-        self.hv = ti.field(float, shape)  # unit discharge y [m2/s]
-        self.log_force = ti.Vector.field(2, float, shape)  # force of the logs on the water [N/m2]
-        self.time = 0.0  # [s]
-        self.max_courant = 0.0  # of the last step
-        self.split_last = 1  # steps the last step(dt) took: > 1 when it was split to recover
-        self.ledger = VolumeLedger()
+        # --- state: evolves (FlowState, all a checkpoint holds; its fields named here for the kernels) --
+        self.state = FlowState(shape)
+        self.h, self.hu, self.hv, self.log_force = self.state.h, self.state.hu, self.state.hv, self.state.log_force
 
         # --- work space ----------------------------------------------------------------------------
         self.h_start = ti.field(float, shape)  # state at the start of the step (Heun, and restore)
@@ -202,15 +192,21 @@ class FlowSolver:
                 "z_s": self.z_bed.to_numpy() + h, "hu": hu, "hv": hv, "time": self.time}
 
     def state_dict(self) -> dict:
-        """The whole solver state for a checkpoint: every field (bit for bit), the clock and the ledger."""
-        return {"fields": field_arrays(self), "time": self.time, "max_courant": self.max_courant,
-                "ledger": self.ledger.as_dict()}
+        """The flow's state for a checkpoint (:class:`FlowState`: its fields bit for bit, the clock and
+        the ledger); the constants come from the scene, the work space from the next step."""
+        return self.state.state_dict()
 
     def load_state_dict(self, state: dict) -> None:
         """Restore :meth:`state_dict` into a solver built from the same scene."""
-        load_field_arrays(self, state["fields"], "flow")
-        self.time, self.max_courant = float(state["time"]), float(state["max_courant"])
-        self.ledger = VolumeLedger.from_dict(state["ledger"])
+        self.state.load_state_dict(state)
+
+    # the state's scalars, read and set through the solver
+    time = property(lambda self: self.state.time, lambda self, t: setattr(self.state, "time", t))  # [s]
+    max_courant = property(lambda self: self.state.max_courant,
+                           lambda self, c: setattr(self.state, "max_courant", c))  # of the last step
+    split_last = property(lambda self: self.state.split_last,
+                          lambda self, n: setattr(self.state, "split_last", n))  # steps the last step(dt) took
+    ledger = property(lambda self: self.state.ledger, lambda self, v: setattr(self.state, "ledger", v))
 
     def stable_dt(self) -> float:
         """CFL time step [s] for the current state: params.courant / max rate (at most params.dt_max)."""
