@@ -31,5 +31,6 @@ def test_one_launch_step_equals_the_stage_per_launch_step(monkeypatch):
     for key in ("h", "hu", "hv"):  # the same arithmetic, compiled apart: equal to the last bit or two
         np.testing.assert_allclose(a[key], b[key], rtol=1e-13, atol=1e-14)  # atol: ulps of the 0.4 m depth
     # the side fluxes are summed atomically: in another order with parallel loops
-    np.testing.assert_allclose(a["ledger"]["total_flux"], b["ledger"]["total_flux"], rtol=1e-12)
+    np.testing.assert_allclose(list(serial.boundary_volume_total().values()),
+                               list(parallel.boundary_volume_total().values()), rtol=1e-12)
     assert abs(serial.max_courant - parallel.max_courant) < 1e-13

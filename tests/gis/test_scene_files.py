@@ -117,7 +117,7 @@ def test_nodata_inside_the_channel_is_refused(tmp_path):
     refused(tmp_path, raw, DEM_KEY + rf"{needing} cell centres on nodata pixels \(first at x = ")
 
 
-def test_roughness_from_a_raster_is_sampled_at_the_cell_centres_and_must_be_positive(tmp_path):
+def test_roughness_from_a_raster_is_sampled_at_the_cell_centres_and_must_not_be_negative(tmp_path):
     raw, analytic = on_files(tmp_path)
     header = (tmp_path / "dem.asc").read_text().splitlines()[:5]
     west, south, cell = (float(line.split()[1]) for line in header[2:5])
@@ -129,7 +129,7 @@ def test_roughness_from_a_raster_is_sampled_at_the_cell_centres_and_must_be_posi
     site = validate(Scene.from_dict(raw, base_dir=tmp_path))
     assert np.max(np.abs(site.manning - (0.03 + 1e-5 * site.grid.x_cell))) < 1e-12
     write_ascii(tmp_path / "n.asc", west, south, cell, 0.03 - 1e-4 * x)  # n < 0 below the outlet
-    refused(tmp_path, raw, r'^bed\.manning_raster = "[^"]*n\.asc": Manning n must be > 0 in every cell$')
+    refused(tmp_path, raw, r'^bed\.manning_raster = "[^"]*n\.asc": Manning n must be >= 0 in every cell$')
     raw["bed"]["manning"] = 0.02
     with pytest.raises(SceneError, match=r"^bed\.manning_raster = .*: give one of bed\.manning, bed\.manning_file, "
                                          r"bed\.manning_raster; given manning, manning_raster$"):
