@@ -68,7 +68,8 @@ def describe() -> str:
         line += f" ({_active['arch_requested']} asked for, not available)"
     line += f", {_active['precision']}"
     if _active["arch"] == "cpu":
-        line += f", {ti.lang.impl.current_cfg().cpu_max_num_threads} threads"
+        threads = ti.lang.impl.current_cfg().cpu_max_num_threads
+        line += f", {threads} thread{'s' if threads != 1 else ''}"
     return line
 
 

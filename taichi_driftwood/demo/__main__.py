@@ -1,4 +1,4 @@
-"""``python -m taichi_driftwood.demo bend|forest [--quick|--paper]``: see demo/driftwood.py."""
+"""``python -m taichi_driftwood.demo bend|forest|bare_bar [--quick|--paper]``: see demo/driftwood.py."""
 
 import sys
 

@@ -1,10 +1,11 @@
-"""The paper's two scenes end to end: ``python -m taichi_driftwood.demo bend`` (or ``forest``).
+"""The paper's scenes end to end: ``python -m taichi_driftwood.demo bend`` (or ``forest``, or
+``bare_bar``: the forest's bar without its trees).
 
 What you should see: 100 logs released as a cluster near the inlet spread in the current, follow
 it into the bend (logs near the inner bank move towards the centre) and lodge on the four piers at
 the apex, where the jam raises the water upstream (the dam-up, printed in cm and drawn against the
-same flow without logs). In ``forest`` the trees on the inner-bank bar catch logs at the forest's
-upstream edge.
+same flow without logs). In ``forest`` logs reach the trees of the inner-bank bar; where they end
+up, against the paper's jam at the forest's head: docs/paper.md.
 
 Writes to OUT (default ``out/<scene>``): <scene>.gif (top view: flow speed, logs to scale, caught
 logs red), <scene>.h5 + .xdmf (flow snapshots, diagnostics, log states), accumulation.png,
