@@ -2,10 +2,12 @@
 
 One coupled step of length dt (the flow's CFL step, at most ``max_substeps`` DEM steps):
 
+0. the held logs whose release time has come enter the water, where their place is clear;
 1. flow -> logs: every element samples the depth-averaged velocity and the depth of the flow at the
    start of the step, interpolated at its position (locate.py);
-2. the DEM runs the n_sub substeps that keep its clock within dt_dem / 2 of the flow's, with that
-   velocity, each element summing its drag impulse J_e = sum F_D,e dt_dem (Eq. 1);
+2. the DEM runs the n_sub substeps that keep the end of its steps within dt_dem / 2 of the flow's
+   time (the one clock), with that velocity, each element summing its drag impulse
+   J_e = sum F_D,e dt_dem (Eq. 1);
 3. logs -> flow: the water in the stencil cells of element e loses exactly J_e, spread with the
    interpolation weights: F_w = -sum_e w_ec J_e / (dt A_c) per unit bed area (Eq. 16, time-averaged
    over the substeps);
