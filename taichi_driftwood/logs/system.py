@@ -52,15 +52,6 @@ BUCKET_BASE = 8            # auto bucket capacity: BUCKET_BASE (1 + (cell / smal
 NEIGHBOUR_BASE = 8         # auto neighbour capacity: NEIGHBOUR_BASE (listing distance / smallest diameter)^2
 
 
-def contact_table(records: np.ndarray) -> dict[str, np.ndarray]:
-    """The columns of :meth:`LogSystem.contact_forces` from contact records (RECORD): the force on the
-    element is -(f_n n + f_s t), t = z x n (contacts.contact_force_on_element)."""
-    f_n, f_s, normal = records[:, 2], records[:, 3], records[:, 4:6]
-    tangent = np.stack([-normal[:, 1], normal[:, 0]], axis=1)
-    return {"overlap": records[:, 1], "normal": normal, "normal_force": f_n, "tangential_force": f_s,
-            "tangential_spring": records[:, 0], "force": -(f_n[:, None] * normal + f_s[:, None] * tangent)}
-
-
 class CapacityError(RuntimeError):
     """A neighbour, contact or bucket capacity was exceeded in a step: its results are incomplete."""
 
