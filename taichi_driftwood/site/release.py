@@ -31,11 +31,6 @@ class LogPose:
 
 def _segment_gaps(p, q, P, Q) -> np.ndarray:
     """Shortest distances (n,) between the segment p-q and each segment P[k]-Q[k] (2-D)."""
-    def point_segment(x, a, b):  # x: (2,) or (n, 2); a, b: (n, 2)
-        ab = b - a
-        t = np.clip(np.sum((x - a) * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-300), 0.0, 1.0)
-        return np.linalg.norm(x - (a + t[:, None] * ab), axis=-1)
-
     d1, d2 = q - p, Q - P
     den = d1[0] * d2[:, 1] - d1[1] * d2[:, 0]
     r = P - p
@@ -44,16 +39,17 @@ def _segment_gaps(p, q, P, Q) -> np.ndarray:
     u = (r[:, 0] * d1[1] - r[:, 1] * d1[0]) / safe
     crossing = (np.abs(den) > 1e-14) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
     pp, qq = np.broadcast_to(p, P.shape), np.broadcast_to(q, P.shape)
-    gaps = np.minimum.reduce([point_segment(p, P, Q), point_segment(q, P, Q),
-                              point_segment(P, pp, qq), point_segment(Q, pp, qq)])
+    gaps = np.minimum.reduce([_point_segment_gaps(p, P, Q), _point_segment_gaps(q, P, Q),
+                              _point_segment_gaps(P, pp, qq), _point_segment_gaps(Q, pp, qq)])
     return np.where(crossing, 0.0, gaps)
 
 
-def _point_segment_gaps(points: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Distances (n,) from each point to the segment p-q."""
-    pq = q - p
-    t = np.clip((points - p) @ pq / max(float(pq @ pq), 1e-300), 0.0, 1.0)
-    return np.linalg.norm(points - (p + t[:, None] * pq), axis=1)
+def _point_segment_gaps(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances (n,) from the points x to the segments a-b, row by row (either side may be one row,
+    broadcast against the other's n)."""
+    ab = b - a
+    t = np.clip(np.sum((x - a) * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-300), 0.0, 1.0)
+    return np.linalg.norm(x - (a + t[..., None] * ab), axis=-1)
 
 
 class _CentreHash:
@@ -119,7 +115,7 @@ def random_cluster(grid, lengths, diameter: float, s_range, eta_range, seed: int
                 continue
             if cell_of_point(grid, *p, rows) is None or cell_of_point(grid, *q, rows) is None:  # out of the channel
                 continue
-            if fixed.size and np.any(_point_segment_gaps(fixed[:, :2], p, q) < fixed[:, 2] + clear):
+            if fixed.size and np.any(_point_segment_gaps(fixed[:, :2], p[None], q[None]) < fixed[:, 2] + clear):
                 continue
             candidates = placed.around(c)
             if candidates.size:  # only logs whose centres are near enough can come within diameter + gap
