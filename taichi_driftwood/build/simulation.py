@@ -52,7 +52,7 @@ def build_simulation(scene: Scene, *, site: Site | None = None, with_logs: bool 
     logs = coupling = tracker = None
     if with_logs and scene.has_logs:
         logs, coupling, tracker = build_logs(scene, site, flow)
-    sim = Simulation(CoupledModel(flow, logs, coupling), name=scene.name, scene=scene, site=site)
+    sim = Simulation(CoupledModel(flow, coupling), name=scene.name, scene=scene, site=site)
     sim.accumulation = tracker
     if logs is not None:
         lengths = [scene.logs.length_of(k) for k in range(logs.n_logs)]

@@ -9,13 +9,14 @@ from __future__ import annotations
 
 
 class CoupledModel:
-    """``flow`` (a FlowSolver) alone, or with ``logs`` (a LogSystem) through ``coupler`` (a
-    FlowLogCoupler of the two): one stable step, one step, one state."""
+    """``flow`` (a FlowSolver) alone, or with the logs of ``coupler`` (a FlowLogCoupler of that flow
+    and a LogSystem): one stable step, one step, one state."""
 
-    def __init__(self, flow, logs=None, coupler=None):
-        if (logs is None) != (coupler is None):
-            raise ValueError("CoupledModel: give logs and their coupler together, or neither")
-        self.flow, self.logs, self.coupler = flow, logs, coupler
+    def __init__(self, flow, coupler=None):
+        if coupler is not None and coupler.flow is not flow:
+            raise ValueError("CoupledModel: the coupler couples another flow")
+        self.flow, self.coupler = flow, coupler
+        self.logs = coupler.logs if coupler is not None else None
 
     @property
     def time(self) -> float:

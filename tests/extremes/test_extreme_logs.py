@@ -91,7 +91,7 @@ def _direct_logs(scene, shapes, centroids, angles):
     logs = LogSystem(shapes, np.asarray(centroids, float), np.asarray(angles, float),
                      obstacles=obstacles(site), params=dem_params(scene),
                      features=DemFeatures(drag=True, grounding=True, log_contacts=True))
-    return Simulation(CoupledModel(flow, logs, FlowLogCoupler(site.grid, flow, logs)))
+    return Simulation(CoupledModel(flow, FlowLogCoupler(site.grid, flow, logs)))
 
 
 DENSITIES = (300.0, 1200.0)  # [kg/m3]: log 0 and log 1, 5 m apart across the channel
