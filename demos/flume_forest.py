@@ -12,10 +12,10 @@ Each member runs taichi_driftwood/scenes/flume_forest.toml with one log length, 
 (streamwise, from s = 1 m), one depth (the slope giving that normal depth to q = 0.01 m2/s in the
 smooth 0.5 m flume) and one release seed, one member after another in this process. The capture rate
 is the logs caught at the forest (analysis/accumulation.py) over the logs released, at the end of the
-run, when every free log has had time to pass the forest. The package's thresholds of that
-bookkeeping are for 0.2 m logs (at rest below 0.1 m/s for 10 s, touching within 5 cm); here they are
-Froude-scaled to the 3 mm logs, like the scene's DEM constants. The table also counts where the logs
-are at the end (downstream of the forest, in it, upstream), a check that needs no threshold.
+run, when every free log has had time to pass the forest. The scene's thresholds of that
+bookkeeping (``[logs.caught]``) are the defaults for 0.2 m logs Froude-scaled to its 3 mm logs, like
+its DEM constants. The table also counts where the logs are at the end (downstream of the forest, in
+it, upstream), a check that needs no threshold.
 """
 
 import argparse
@@ -35,7 +35,6 @@ WIDTHS = (0.1, 0.2, 0.4)           # forest widths along the flume [m]
 DEPTHS = (0.05, 0.03)              # normal depths [m] for Q = 5e-3 m3/s (not published: our two guesses)
 SEEDS = (1, 2)
 MEASURED = {0.03: (0.0, 0.0, 0.0), 0.04: (0.074, 0.111, 0.141), 0.05: (0.456, 0.457, 0.581)}  # per WIDTHS
-REFERENCE_DIAMETER = 0.2           # [m] the log diameter the accumulation thresholds were set for
 PASS_TIME = 8.0                    # [s] run on after the last log enters: > 1.4 m / 0.2 m/s plus the rest time
 
 
@@ -59,22 +58,12 @@ def build(raw: dict, length: float, width: float, depth: float, seed: int, sprea
             "bed": {**raw["bed"], "slope": normal_slope(raw, depth)}, "run": {"duration": last + PASS_TIME}}
 
 
-def froude_thresholds(tracker, diameter: float) -> None:
-    """Scale the tracker's rest speed, rest time and touch gap from 0.2 m logs to ``diameter``
-    (Froude similarity: lengths x r, speeds and times x sqrt(r))."""
-    r = diameter / REFERENCE_DIAMETER
-    tracker.rest_speed *= math.sqrt(r)
-    tracker.rest_time *= math.sqrt(r)
-    tracker.touch_gap *= r
-
-
 def run_member(raw: dict) -> dict:
     from taichi_driftwood.build import build_simulation
     from taichi_driftwood.config import Scene
     start = time.perf_counter()
     scene = Scene.from_dict(raw)
     sim = build_simulation(scene)
-    froude_thresholds(sim.accumulation, scene.logs.diameter)
     sim.run(until=scene.run.duration)
     monitor = sim.callbacks["logs"].func
     latest = monitor.latest

@@ -14,8 +14,8 @@ the grid is written to a file (boundary-fitted: the walls are the grid's banks, 
 contracts through the opening and the logs meet the walls). The outlet is free: the jet out of the
 opening reaches it (with a normal-depth outlet the 15 mm opening's flow went unstable at 11.6 s).
 One log per run, each run another release seed (another place and heading); a log lodged at the
-opening is one that rests at the end of the run (below the Froude-scaled rest speed of
-demos/flume_forest.py) with its centroid between a log length upstream of the taper and the
+opening is one that rests at the end of the run (below the scene's Froude-scaled
+``logs.caught.rest_speed``) with its centroid between a log length upstream of the taper and the
 throat's end. h and Fr are read at the end of the run, UPSTREAM before the taper.
 """
 
@@ -43,7 +43,6 @@ OPENINGS = (0.015, 0.025, 0.035)   # opening widths w [m]
 SEEDS = tuple(range(1, 16))
 START, DURATION = 5.0, 12.0  # release time (once the backwater of the opening has formed) and run length [s]
 UPSTREAM = 0.05              # h and Fr are read this far upstream of the taper [m]
-REST_SPEED = 0.012           # [m/s]: the package's 0.1 m/s for 0.2 m logs, Froude-scaled to 3 mm (flume_forest.py)
 
 
 def wall_width(x: np.ndarray, opening: float) -> np.ndarray:
@@ -91,7 +90,7 @@ def run_member(raw: dict, opening: float) -> dict:
     latest = sim.callbacks["logs"].func.latest
     x = float(latest["centroid"][0, 0])
     throat_end = TAPER_START + TAPER + THROAT
-    lodged = bool(latest["speed"][0] < REST_SPEED and TAPER_START - LOG_LENGTH < x < throat_end)
+    lodged = bool(latest["speed"][0] < scene.logs.caught.rest_speed and TAPER_START - LOG_LENGTH < x < throat_end)
     grid, h = sim.site.grid, sim.flow.get_state()["h"]
     i = int(np.argmin(np.abs(grid.s_cell - (TAPER_START - UPSTREAM))))
     depth = float(h[i].mean())

@@ -60,7 +60,7 @@ def short_run(length: float):
     raw = {**raw, "logs": {**raw["logs"], "count": SHORT_COUNT}, "run": {"duration": SHORT_DURATION}}
     scene = Scene.from_dict(raw)
     sim = build_simulation(scene)
-    flume.froude_thresholds(sim.accumulation, scene.logs.diameter)
+    assert sim.accumulation.rest_time == scene.logs.caught.rest_time == pytest.approx(10.0 * 0.015 ** 0.5, rel=1e-4)
     sim.run(until=scene.run.duration)
     monitor = sim.callbacks["logs"].func
     assert monitor.latest["released"].all()

@@ -69,8 +69,8 @@ class Loads:
 class AccumulationTracker:
     """Rest clocks per log and the caught-by bookkeeping, updated on an output schedule."""
 
-    def __init__(self, catchers: list[Catcher], n_logs: int, rest_speed: float = 0.1,
-                 rest_time: float = 10.0, touch_gap: float = 0.05):
+    def __init__(self, catchers: list[Catcher], n_logs: int, *, rest_speed: float, rest_time: float,
+                 touch_gap: float):
         for name, value in (("rest_speed", rest_speed), ("rest_time", rest_time), ("touch_gap", touch_gap)):
             if not value >= 0:
                 raise ValueError(f"accumulation {name} = {value}: allowed range >= 0")

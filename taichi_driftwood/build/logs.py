@@ -69,5 +69,7 @@ def build_logs(scene, site: Site, flow):
     logs = LogSystem(log_shapes(scene), pose.centroid, pose.angle, obstacles=obstacles(site), params=dem_params(scene))
     coupling = FlowLogCoupler(site.grid, flow, logs, max_substeps=max_substeps(scene),
                               release_times=release_times(scene.logs))
-    tracker = AccumulationTracker(catchers(site), logs.n_logs)
+    caught = scene.logs.caught
+    tracker = AccumulationTracker(catchers(site), logs.n_logs, rest_speed=caught.rest_speed,
+                                  rest_time=caught.rest_time, touch_gap=caught.touch_gap)
     return logs, coupling, tracker

@@ -7,11 +7,11 @@ the rules across sections and against the channel are checked by :func:`taichi_d
 
 from .errors import SceneError
 from .scene import SCENES_DIR, Scene, find_scene
-from .sections import (BedConfig, BoundariesConfig, BoundaryConfig, DemConfig, FlowConfig, ForestConfig, GridConfig,
-                       InitialConfig, LogsConfig, NumericsConfig, OutputConfig, PierConfig, PointBarConfig,
-                       ReleaseConfig, RunConfig, RuntimeConfig, SceneInfo)
+from .sections import (BedConfig, BoundariesConfig, BoundaryConfig, CaughtConfig, DemConfig, FlowConfig,
+                       ForestConfig, GridConfig, InitialConfig, LogsConfig, NumericsConfig, OutputConfig, PierConfig,
+                       PointBarConfig, ReleaseConfig, RunConfig, RuntimeConfig, SceneInfo)
 
 __all__ = ["SceneError", "Scene", "find_scene", "SCENES_DIR", "BedConfig",
-           "BoundariesConfig", "BoundaryConfig", "DemConfig", "FlowConfig", "ForestConfig", "GridConfig",
-           "InitialConfig", "LogsConfig", "NumericsConfig", "OutputConfig", "PierConfig", "PointBarConfig",
+           "BoundariesConfig", "BoundaryConfig", "CaughtConfig", "DemConfig", "FlowConfig", "ForestConfig",
+           "GridConfig", "InitialConfig", "LogsConfig", "NumericsConfig", "OutputConfig", "PierConfig", "PointBarConfig",
            "ReleaseConfig", "RunConfig", "RuntimeConfig", "SceneInfo"]

@@ -485,6 +485,18 @@ class LengthDistributionConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
+class CaughtConfig:
+    rest_speed: float = key(0.1, doc="a log rests once its centroid speed has stayed below this for rest_time "
+                                     "(analysis/accumulation.py); scale it with the logs (Froude: x sqrt(d / 0.2 m))",
+                            unit="m/s", gt=0, le=100)
+    rest_time: float = key(10.0, doc="how long a log stays below rest_speed before it rests (Froude: x sqrt(d / "
+                                     "0.2 m))", unit="s", ge=0, le=1e6)
+    touch_gap: float = key(0.05, doc="a resting log that no contact force connects is caught by what lies within this "
+                                     "gap of its surface: a catcher, or a caught resting log (Froude: x d / 0.2 m)",
+                           unit="m", ge=0, le=100)
+
+
+@dataclass(frozen=True, kw_only=True)
 class LogsConfig:
     count: int = key(doc="number of logs", ge=0, le=1_000_000)
     lengths: tuple[float, ...] | None = key(None, doc="log lengths, assigned in turn (log k gets lengths[k mod len]); "
@@ -500,6 +512,8 @@ class LogsConfig:
     C_D: float = key(1.0, doc="drag coefficient of an element (Eq. 1)", gt=0, le=10)
     C_M: float = key(0.5, doc="added-mass coefficient (Eq. 1)", ge=0, le=5)
     release: ReleaseConfig = key(doc="where and when logs enter ([logs.release])")
+    caught: CaughtConfig = key(CaughtConfig(), doc="when a log counts as caught: the thresholds of the accumulation "
+                                                   "ratio ([logs.caught])")
 
     def check(self, path, given):
         spacing = self.element_spacing if self.element_spacing is not None else self.diameter

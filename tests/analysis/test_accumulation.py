@@ -1,8 +1,13 @@
 """Caught-log bookkeeping: rest clocks, direct contact, chains of resting logs."""
 
+import dataclasses
+
 import numpy as np
 
 from taichi_driftwood.analysis import AccumulationTracker, Catcher, Loads
+from taichi_driftwood.config import CaughtConfig
+
+CAUGHT = dataclasses.asdict(CaughtConfig())  # the scene's default thresholds
 
 D = 0.2  # element diameter [m]
 
@@ -44,7 +49,7 @@ def test_resting_logs_are_caught_directly_or_through_a_chain():
 
 def test_a_log_that_moves_again_restarts_its_rest_clock():
     piers, xy, rad, owner = _scene()
-    tracker = AccumulationTracker(piers, n_logs=5, rest_time=10.0)
+    tracker = AccumulationTracker(piers, n_logs=5, **{**CAUGHT, "rest_time": 10.0})
     released = np.ones(5, bool)
     slow = np.zeros(5)
     tracker.update(0.0, slow, released, xy, rad, owner)
@@ -88,7 +93,7 @@ def _jam_beside_a_tree():
     logs = [_log(-0.6, 0.0, 4.0), _log(-0.8, 0.0, 4.0), _log(-2.2, 8.0, 4.0)]
     xy = np.concatenate(logs)
     owner = np.concatenate([np.full(len(l), k) for k, l in enumerate(logs)])
-    tracker = AccumulationTracker([pier, forest], n_logs=3, rest_time=0.0)
+    tracker = AccumulationTracker([pier, forest], n_logs=3, **{**CAUGHT, "rest_time": 0.0})
     return tracker, xy, np.full(len(xy), 0.5 * D), owner
 
 
