@@ -8,7 +8,7 @@ from ..flow import FlowDrag, FlowParams, initial
 from ..flow.boundaries import BoundarySpec
 from ..kinds import SIDES
 from ..logs import DemParams, LogShape
-from ..site import Site, log_lengths, pier_width_cell, read_cell_array, tree_density_cell
+from ..site import Site, log_diameters, log_lengths, pier_width_cell, read_cell_array, tree_density_cell
 
 
 
@@ -67,7 +67,7 @@ def max_substeps(scene) -> int:
 
 def log_shapes(scene) -> list[LogShape]:
     logs = scene.logs
-    spacing = logs.element_spacing if logs.element_spacing is not None else logs.diameter
     wad = logs.root_wad_diameter or None
-    return [LogShape(length=length, diameter=logs.diameter, spacing=spacing, density=logs.density,
-                     root_wad_diameter=wad) for length in log_lengths(logs).tolist()]
+    return [LogShape(length=length, diameter=diameter, spacing=logs.element_spacing or diameter, density=logs.density,
+                     root_wad_diameter=wad)
+            for length, diameter in zip(log_lengths(logs).tolist(), log_diameters(logs).tolist())]

@@ -27,7 +27,7 @@ from ..output.hdf5 import HDF5Result, result_path
 from ..output.logs_hdf5 import LogWriter
 from ..runtime import active
 from ..simulation import IterationInterval, RunInterrupted, Simulation, SimulationAborted, TimeInterval
-from ..site import Site, log_lengths
+from ..site import Site, log_diameters, log_lengths
 from .logs import build_logs, obstacle_catchers
 from .params import boundary_specs, flow_drag, flow_params, initial_state
 from .validate import validate
@@ -59,14 +59,15 @@ def build_simulation(scene: Scene, *, site: Site | None = None, with_logs: bool 
     sim = Simulation(CoupledModel(flow, coupling), name=scene.name, scene=scene, site=site)
     sim.accumulation = tracker
     if logs is not None:
-        lengths = log_lengths(scene.logs).tolist()
-        monitor = LogMonitor(logs, coupling, tracker, lengths, [scene.logs.diameter] * logs.n_logs,
+        diameters = log_diameters(scene.logs)
+        monitor = LogMonitor(logs, coupling, tracker, log_lengths(scene.logs).tolist(), diameters.tolist(),
                              catcher_of=obstacle_catchers(site) if tracker.catchers else None)
         sim.add_callback("logs", monitor, TimeInterval(LOG_MONITOR_INTERVAL))
         if site.piers:
             sim.add_callback("blockage", BlockageWatch(monitor, bridges(site)), TimeInterval(LOG_MONITOR_INTERVAL))
-        sim.add_callback("log_guard", LogGuard(monitor, scene.dem.overlap_limit * scene.logs.diameter,
-                                               scene.logs.diameter), TimeInterval(LOG_MONITOR_INTERVAL))
+        thinnest = float(diameters.min())  # dem.overlap_limit is in the thinnest log's diameters
+        sim.add_callback("log_guard", LogGuard(monitor, scene.dem.overlap_limit * thinnest, thinnest),
+                         TimeInterval(LOG_MONITOR_INTERVAL))
     return sim
 
 

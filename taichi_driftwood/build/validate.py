@@ -19,8 +19,8 @@ from ..logs.params import DemParams
 from ..logs.timestep import STACK_CONTACTS, stable_dt
 from ..output.hdf5 import MAX_DIAGNOSTICS_ROWS, MAX_SNAPSHOTS
 from ..simulation import SCHEDULE_TOLERANCE
-from ..site import ReleaseError, Site, file_forest, file_piers, ground, log_lengths, place_patch, place_pier, \
-    random_cluster, read_cell_array, release_times, tree_density_cell
+from ..site import ReleaseError, Site, file_forest, file_piers, ground, log_diameters, log_lengths, place_patch, \
+    place_pier, random_cluster, read_cell_array, release_times, tree_density_cell
 from .params import dem_params, log_shapes
 
 RELEASE_PACKING_LIMIT = 0.3  # largest fraction of the release region the logs' plan area may cover
@@ -176,12 +176,12 @@ def _checked_logs(scene, grid, z_bed, fixed):
         raise SceneError("logs.release.s_end", rel.s_end, f"beyond the outlet; allowed s_end <= {grid.length:.6g} m")
     width = float(np.mean(grid.length_xiface.sum(axis=1)))
     region = (rel.s_end - rel.s_start) * (rel.eta_to - rel.eta_from) * width
-    lengths = log_lengths(logs)
+    areas = log_lengths(logs) * log_diameters(logs)
     if rel.places == "reused":  # the logs that enter together must fit together
         together = np.unique(release_times(logs), return_inverse=True)[1]
-        plan = float(np.bincount(together, weights=lengths).max(initial=0.0)) * logs.diameter
+        plan = float(np.bincount(together, weights=areas).max(initial=0.0))
     else:
-        plan = float(lengths.sum()) * logs.diameter
+        plan = float(areas.sum())
     if plan > RELEASE_PACKING_LIMIT * region:
         raise SceneError("logs.count", logs.count,
                          f"the logs cover {plan / region:.0%} of the release region ({region:.4g} m2); allowed at most "
@@ -195,7 +195,7 @@ def _checked_logs(scene, grid, z_bed, fixed):
         s = grid.s_cell[:, None]
         eta = grid.eta_fraction_cell
         inside = (s >= rel.s_start) & (s <= rel.s_end) & (eta >= rel.eta_from) & (eta <= rel.eta_to)
-        dry = inside & (z_bed >= scene.initial.level - logs.diameter)
+        dry = inside & (z_bed >= scene.initial.level - log_diameters(logs).max(initial=0.0))
         if rel.start == 0 and np.any(dry):
             raise SceneError("logs.release", None, f"{int(dry.sum())} cells of the release region are dry or shallower "
                                                    f"than the log diameter at t = 0 (initial.level = "
@@ -205,10 +205,11 @@ def _checked_logs(scene, grid, z_bed, fixed):
 
 def _placed_release(scene, grid, fixed):
     """The seeded release: every log placed clear of the others, the banks, the piers and the trees
-    (the packing check above is necessary, not sufficient), with NumPy, before anything is compiled."""
+    (the packing check above is necessary, not sufficient), with NumPy, before anything is compiled.
+    Logs of several diameters are kept as far apart as the thickest needs."""
     logs, release = scene.logs, scene.logs.release
     try:
-        return random_cluster(grid, log_lengths(logs), logs.diameter,
+        return random_cluster(grid, log_lengths(logs), float(log_diameters(logs).max(initial=0.0)),
                               (release.s_start, release.s_end), (release.eta_from, release.eta_to), seed=release.seed,
                               heading_spread_deg=release.heading_spread_deg, fixed=fixed,
                               groups=release_times(logs) if release.places == "reused" else None)

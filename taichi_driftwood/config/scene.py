@@ -116,6 +116,8 @@ class Scene:
 
 def _preset_value(value, section_raw: dict):
     if isinstance(value, Diameters):
+        if "diameter_distribution" in section_raw:
+            return None  # no one diameter: each log's elements are spaced by its own (LogsConfig.check)
         diameter = section_raw.get("diameter", LOG_DIAMETER_DEFAULT)
         if isinstance(diameter, bool) or not isinstance(diameter, (int, float)):
             return None  # a bad diameter is reported by the validator on logs.diameter

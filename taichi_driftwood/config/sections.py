@@ -14,9 +14,10 @@ from typing import ClassVar
 
 from ..kinds import BANKS, SIDES, BoundaryKind, Limiter, Turbulence
 from .errors import SceneError
-from .presets import DEFAULT, PRESETS
+from .presets import DEFAULT, LOG_DIAMETER_DEFAULT, PRESETS
 from .spec import REQUIRED, join, key
 
+MAX_DIAMETER = 5  # [m] the thickest log element
 MIN_KEPT_FRACTION = 1e-3  # a truncated length distribution must keep this much of its draws
 
 SNAPSHOT_FIELDS = ("h", "z_s", "u", "v")
@@ -434,21 +435,22 @@ class ReleaseConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
-class LengthDistributionConfig:
+class SizeDistributionConfig:
+    """A distribution of the logs' lengths or diameters ([logs.length_distribution],
+    [logs.diameter_distribution]); each is drawn with the release seed, on a stream of its own."""
     KINDS: ClassVar = {"uniform": {"low": REQUIRED, "high": REQUIRED},
                        "normal": {"mean": REQUIRED, "std": REQUIRED, "min": REQUIRED, "max": REQUIRED},
                        "lognormal": {"mean": REQUIRED, "std": REQUIRED, "min": REQUIRED, "max": REQUIRED}}
-    kind: str = key(doc="distribution of the log lengths, drawn with the release seed (normal and lognormal "
-                        "truncated to [min, max] by drawing again)", choices=tuple(KINDS))
-    low: float | None = key(None, doc="uniform: least length", unit="m", gt=0, le=1e3)
-    high: float | None = key(None, doc="uniform: greatest length", unit="m", gt=0, le=1e3)
-    mean: float | None = key(None, doc="normal, lognormal: mean of the length (before truncation)", unit="m", gt=0,
-                             le=1e3)
-    std: float | None = key(None, doc="normal, lognormal: standard deviation of the length (before truncation)",
-                            unit="m", gt=0, le=1e3)
-    min: float | None = key(None, doc="normal, lognormal: least length (shorter draws are drawn again)", unit="m", gt=0,
+    kind: str = key(doc="the distribution, drawn with the release seed (normal and lognormal truncated to [min, max] "
+                        "by drawing again)", choices=tuple(KINDS))
+    low: float | None = key(None, doc="uniform: least value", unit="m", gt=0, le=1e3)
+    high: float | None = key(None, doc="uniform: greatest value", unit="m", gt=0, le=1e3)
+    mean: float | None = key(None, doc="normal, lognormal: mean (before truncation)", unit="m", gt=0, le=1e3)
+    std: float | None = key(None, doc="normal, lognormal: standard deviation (before truncation)", unit="m", gt=0,
                             le=1e3)
-    max: float | None = key(None, doc="normal, lognormal: greatest length (longer draws are drawn again)", unit="m",
+    min: float | None = key(None, doc="normal, lognormal: least value (smaller draws are drawn again)", unit="m", gt=0,
+                            le=1e3)
+    max: float | None = key(None, doc="normal, lognormal: greatest value (larger draws are drawn again)", unit="m",
                             gt=0, le=1e3)
 
     def check(self, path, given):
@@ -464,12 +466,12 @@ class LengthDistributionConfig:
 
     @property
     def bounds(self) -> tuple[float, float]:
-        """The least and greatest length it can give [m]."""
+        """The least and greatest value it can give [m]."""
         return (self.low, self.high) if self.kind == "uniform" else (self.min, self.max)
 
     @property
     def log_parameters(self) -> tuple[float, float]:
-        """lognormal: (mu, sigma) of the logarithm of the length, from the mean and std of the length."""
+        """lognormal: (mu, sigma) of the logarithm of the value, from the mean and std of the value."""
         sigma2 = math.log1p((self.std / self.mean) ** 2)
         return math.log(self.mean) - 0.5 * sigma2, math.sqrt(sigma2)
 
@@ -501,12 +503,17 @@ class LogsConfig:
     count: int = key(doc="number of logs", ge=0, le=1_000_000)
     lengths: tuple[float, ...] | None = key(None, doc="log lengths, assigned in turn (log k gets lengths[k mod len]); "
                                                       "or length_distribution", unit="m", gt=0, le=1e3, min_items=1)
-    length_distribution: LengthDistributionConfig | None = key(
+    length_distribution: SizeDistributionConfig | None = key(
         None, doc="log lengths drawn from a distribution instead of lengths ([logs.length_distribution])")
-    diameter: float = key(0.2, doc="log (element) diameter d", unit="m", gt=0, le=5)
+    diameter: float | None = key(None, doc=f"log (element) diameter d (default: {LOG_DIAMETER_DEFAULT:g} m, or "
+                                           f"diameter_distribution)", unit="m", gt=0, le=MAX_DIAMETER)
+    diameter_distribution: SizeDistributionConfig | None = key(
+        None, doc="log diameters drawn from a distribution instead of one diameter ([logs.diameter_distribution]); "
+                  "each log's elements are then one of its own diameters apart")
     density: float = key(830.0, doc="wood density sigma", unit="kg/m3", gt=0, le=2000)
-    element_spacing: float | None = key(None, doc="distance between element centres along a log (default: diameter)",
-                                        unit="m", gt=0, le=5)
+    element_spacing: float | None = key(None, doc="distance between element centres along a log (default: diameter; "
+                                                  "with diameter_distribution: each log's own)", unit="m", gt=0,
+                                        le=MAX_DIAMETER)
     root_wad_diameter: float = key(0.0, doc="diameter of a larger element at the upstream end; 0 = none", unit="m",
                                    ge=0, le=20)
     C_D: float = key(1.0, doc="drag coefficient of an element (Eq. 1)", gt=0, le=10)
@@ -516,33 +523,53 @@ class LogsConfig:
                                                    "ratio ([logs.caught])")
 
     def check(self, path, given):
-        spacing = self.element_spacing if self.element_spacing is not None else self.diameter
-        if spacing > self.diameter:
-            raise SceneError(join(path, "element_spacing"), spacing,
-                             f"elements would leave gaps that logs pass through; allowed element_spacing <= "
-                             f"diameter = {self.diameter:g} m")
-        if self.root_wad_diameter and self.root_wad_diameter < self.diameter:
+        if self.diameter_distribution is not None:
+            drawn = self.diameter_distribution
+            if self.diameter is not None:
+                raise SceneError(join(path, "diameter"), self.diameter, "give diameter or diameter_distribution, "
+                                                                        "not both")
+            if self.element_spacing is not None:
+                raise SceneError(join(path, "element_spacing"), self.element_spacing,
+                                 "with diameter_distribution each log's elements are one of its diameters apart; "
+                                 "leave element_spacing out")
+            name = "high" if drawn.kind == "uniform" else "max"
+            if drawn.bounds[1] > MAX_DIAMETER:
+                raise SceneError(join(path, f"diameter_distribution.{name}"), drawn.bounds[1],
+                                 f"out of range; allowed diameter <= {MAX_DIAMETER:g} m")
+            thickest, where = drawn.bounds[1], f"the greatest diameter = {drawn.bounds[1]:g} m"
+        else:
+            diameter = LOG_DIAMETER_DEFAULT if self.diameter is None else self.diameter
+            spacing = self.element_spacing if self.element_spacing is not None else diameter
+            if spacing > diameter:
+                raise SceneError(join(path, "element_spacing"), spacing,
+                                 f"elements would leave gaps that logs pass through; allowed element_spacing <= "
+                                 f"diameter = {diameter:g} m")
+            thickest, where = diameter, f"diameter = {diameter:g} m"
+        if self.root_wad_diameter and self.root_wad_diameter < thickest:
             raise SceneError(join(path, "root_wad_diameter"), self.root_wad_diameter,
-                             f"allowed 0 (none) or root_wad_diameter >= diameter = {self.diameter:g} m")
+                             f"allowed 0 (none) or root_wad_diameter >= {where}")
         if (self.lengths is None) == (self.length_distribution is None):
             raise SceneError(join(path, "lengths"), self.lengths, "give the logs' lengths or length_distribution "
                                                                   "(exactly one)")
         if self.length_distribution is not None:
             low = self.length_distribution.bounds[0]
             name = "low" if self.length_distribution.kind == "uniform" else "min"
-            if low < self.diameter:
+            if low < thickest:
                 raise SceneError(join(path, f"length_distribution.{name}"), low,
-                                 f"shorter than the diameter; allowed length >= diameter = {self.diameter:g} m")
+                                 f"shorter than the diameter; allowed length >= {where}")
         for k, length in enumerate(self.lengths or ()):
-            if length < self.diameter:
+            if length < thickest:
                 raise SceneError(f"{join(path, 'lengths')}[{k + 1}]", length,
-                                 f"shorter than the diameter; allowed length >= diameter = {self.diameter:g} m")
+                                 f"shorter than the diameter; allowed length >= {where}")
         rate = self.release.rate
         if rate is not None and rate[-1][1] == 0:
             supplied = sum(0.5 * (r0 + r1) * (t1 - t0) for (t0, r0), (t1, r1) in zip(rate, rate[1:]))
             if supplied < self.count:
                 raise SceneError(join(path, "release.rate"), None, f"supplies {supplied:g} logs and then none; "
                                                                    f"logs.count = {self.count} needs more")
+        if self.diameter is None and self.diameter_distribution is None:
+            return dataclasses.replace(self, diameter=LOG_DIAMETER_DEFAULT)
+        return None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -558,8 +585,8 @@ class DemConfig:
                        le=1e12)
     mu: float = key(0.5, doc="Coulomb limit of the tangential spring, |e_s| <= mu e_n", ge=0, le=10)
     overlap_limit: float = key(1.0, doc="the run stops when two bodies overlap by more than this many element "
-                                        "diameters (the contacts have failed: a log can pass through another or "
-                                        "a trunk)", gt=0, le=100)
+                                        "diameters (of the thinnest log; the contacts have failed: a log can pass "
+                                        "through another or a trunk)", gt=0, le=100)
     substeps: int | str = key(PRESET_DEFAULT["dem"]["substeps"],
                               doc="cap on the DEM steps per coupled flow step: a count N caps the flow step at N dem.dt "
                                   f"(below the flow's CFL step); 'auto': {AUTO_MAX_SUBSTEPS}",

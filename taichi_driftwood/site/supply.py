@@ -1,5 +1,5 @@
 """What the river carries in: each log's length (the scene's list in turn, or drawn from a distribution
-with the release seed) and when each log enters the water (all at the start, one every interval, or
+with the release seed), its diameter (the scene's one, or drawn likewise) and when each log enters the water (all at the start, one every interval, or
 by a supply hydrograph of logs per second). NumPy, once, before anything is compiled."""
 
 from __future__ import annotations
@@ -9,20 +9,29 @@ import math
 
 import numpy as np
 
-LENGTH_STREAM = 1  # the lengths' random stream beside the placement's (seed, LENGTH_STREAM): placement unchanged
+# the random streams (seed, STREAM) beside the placement's (seed): each draw leaves the others unchanged
+LENGTH_STREAM = 1
+DIAMETER_STREAM = 2
 
 
 def log_lengths(logs) -> np.ndarray:
     """(count,) the length of each log [m] of a [logs] section."""
     if logs.lengths is not None:
         return np.resize(np.asarray(logs.lengths, dtype=np.float64), logs.count)
-    return _drawn(logs.length_distribution, logs.count, logs.release.seed).copy()
+    return _drawn(logs.length_distribution, logs.count, logs.release.seed, LENGTH_STREAM).copy()
+
+
+def log_diameters(logs) -> np.ndarray:
+    """(count,) the diameter of each log [m] of a [logs] section."""
+    if logs.diameter_distribution is None:
+        return np.full(logs.count, logs.diameter)
+    return _drawn(logs.diameter_distribution, logs.count, logs.release.seed, DIAMETER_STREAM).copy()
 
 
 @functools.lru_cache(maxsize=8)
-def _drawn(dist, count: int, seed: int) -> np.ndarray:
-    """``count`` lengths from ``dist``; normal and lognormal draws outside [min, max] are drawn again."""
-    rng = np.random.default_rng([seed, LENGTH_STREAM])
+def _drawn(dist, count: int, seed: int, stream: int) -> np.ndarray:
+    """``count`` values from ``dist``; normal and lognormal draws outside [min, max] are drawn again."""
+    rng = np.random.default_rng([seed, stream])
     if dist.kind == "uniform":
         return rng.uniform(dist.low, dist.high, count)
     out = np.empty(0)

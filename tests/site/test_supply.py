@@ -1,6 +1,6 @@
-"""What the river carries in: log lengths from a distribution, and a supply hydrograph of logs per
-second, each against its exact answer; bad tables refused in one line; a run releases the logs when
-the supply says."""
+"""What the river carries in: log lengths and diameters from distributions, and a supply hydrograph
+of logs per second, each against its exact answer; bad tables refused in one line; a run releases
+the logs when the supply says, each log built to its own diameter."""
 
 import math
 
@@ -9,7 +9,8 @@ import pytest
 
 from taichi_driftwood.build import build_simulation, validate
 from taichi_driftwood.config import Scene, SceneError
-from taichi_driftwood.site import log_lengths, release_times
+from taichi_driftwood.logs.shapes import LogShape, element_diameters
+from taichi_driftwood.site import log_diameters, log_lengths, release_times
 from taichi_driftwood.site.supply import supply_times
 
 SCENE = """
@@ -127,11 +128,59 @@ def test_a_run_releases_the_logs_as_the_supply_says():
     assert int(np.sum(~sim.coupling.waiting)) == 2
 
 
+DIAMETERS = '[logs.diameter_distribution]\nkind = "uniform"\nlow = 0.2\nhigh = 0.6'
+LENGTHS = '[logs.length_distribution]\nkind = "uniform"\nlow = 3.0\nhigh = 6.0'
+
+
+def test_diameters_drawn_from_a_distribution_keep_its_bounds_and_leave_the_lengths_as_they_were():
+    n = 20000
+    scene = logs_with(LENGTHS + "\n" + DIAMETERS, n)
+    d = log_diameters(scene.logs)
+    assert d.min() >= 0.2 and d.max() < 0.6 and abs(d.mean() - 0.4) < 4 * (0.4 / math.sqrt(12)) / math.sqrt(n)
+    lengths = log_lengths(scene.logs)  # a stream of its own: the lengths are those drawn without diameters
+    assert np.array_equal(lengths, log_lengths(logs_with(LENGTHS, n).logs))
+    assert abs(np.corrcoef(lengths, d)[0, 1]) < 4 / math.sqrt(n)  # drawn independently
+    assert np.array_equal(log_diameters(logs_with("lengths = [4.0, 6.0]").logs), np.full(6, 0.2))  # one diameter
+
+
+@pytest.mark.parametrize("text, message", [
+    ("diameter = 0.3\n" + DIAMETERS, r"^logs\.diameter = 0\.3: give diameter or diameter_distribution, not both$"),
+    ("element_spacing = 0.1\n" + DIAMETERS, r"^logs\.element_spacing = 0\.1: with diameter_distribution each log's "
+                                            r"elements are one of its diameters apart; leave element_spacing out$"),
+    (DIAMETERS.replace("high = 0.6", "high = 7.0"), r"^logs\.diameter_distribution\.high = 7\.0: out of range; "
+                                                   r"allowed diameter <= 5 m$"),
+    (DIAMETERS.replace("high = 0.6", "high = 4.5"), r"^logs\.lengths\[1\] = 4\.0: shorter than the diameter; allowed "
+                                                   r"length >= the greatest diameter = 4\.5 m$"),
+    (DIAMETERS.replace("high = 0.6", "high = 0.1"), r"^logs\.diameter_distribution\.high = 0\.1: must exceed low"),
+])
+def test_a_bad_diameter_distribution_is_refused_in_one_line(text, message):
+    with pytest.raises(SceneError, match=message):
+        logs_with("lengths = [4.0, 6.0]\n" + text)
+
+
+def test_each_log_is_built_to_its_own_diameter_and_the_result_records_it():
+    scene = logs_with("lengths = [4.0, 6.0]\n" + DIAMETERS)
+    d, lengths = log_diameters(scene.logs), log_lengths(scene.logs)
+    assert np.ptp(d) > 0.1
+    sim = build_simulation(scene, site=validate(scene))
+    logs = sim.coupling.logs
+    first, count, radius = logs.first.to_numpy(), logs.count.to_numpy(), logs.radius.to_numpy()
+    for k in range(scene.logs.count):
+        centres, diameters = element_diameters(LogShape(lengths[k], d[k]))  # a row of touching spheres of d_k
+        assert count[k] == len(centres) and np.allclose(radius[first[k]:first[k] + count[k]], 0.5 * d[k], rtol=1e-12)
+    sim.run(until=6.0)
+    monitor = sim.callbacks["logs"].func
+    assert np.array_equal(monitor.diameter, d) and monitor.latest["released"].all()
+    assert max(monitor.history.max_overlap) < 0.5 * d.min()
+
+
 def test_a_validated_scene_with_a_distribution_and_a_supply_reads_back_equal():
-    scene = logs_with('[logs.length_distribution]\nkind = "lognormal"\nmean = 5.0\nstd = 1.0\nmin = 3.0\nmax = 8.0')
+    scene = logs_with('[logs.length_distribution]\nkind = "lognormal"\nmean = 5.0\nstd = 1.0\nmin = 3.0\nmax = 8.0\n'
+                      + DIAMETERS)
     scene = Scene.from_text(scene.to_toml_text().replace("interval = 0.0", "interval = 0.0\nrate = [[0.0, 1.5]]"))
     again = Scene.from_text(scene.to_toml_text())
     assert again == scene and np.array_equal(log_lengths(again.logs), log_lengths(scene.logs))
+    assert np.array_equal(log_diameters(again.logs), log_diameters(scene.logs))
     assert np.array_equal(release_times(again.logs), release_times(scene.logs))
 
 
