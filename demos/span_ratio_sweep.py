@@ -9,7 +9,8 @@ What you should see: almost no logs caught while the logs are shorter than the 1
 Each member runs the bend scene with every log of one length and one release seed; the figure
 shows the mean over seeds and their range. The logs enter as the scene's cluster, or with
 ``--interval T`` one after another, T seconds apart (a dispersed supply); ``--turbulence k_epsilon``
-runs them with that closure (the shipped scenes run none). The table gives each
+runs them with that closure (the shipped scenes run none); ``--pier-width W`` widens the piers to
+W m across, their centres left 10 m apart (a narrower clear gap at the same span). The table gives each
 length against the piers' centre spacing (the span ratio) and against the clear gap between two
 piers (the span less a pier's width). Copy this file and edit LENGTHS, SEEDS, COUNT.
 """
@@ -45,8 +46,11 @@ def main(argv=None) -> int:
     p.add_argument("--count", type=int, default=COUNT)
     p.add_argument("--interval", type=float, help="seconds between logs entering (default: all at once)")
     p.add_argument("--turbulence", choices=("none", "zero_equation", "k_epsilon"), help="flow.turbulence (default: none)")
+    p.add_argument("--pier-width", type=float, help="the piers' width across the flow [m] (default: the scene's 1 m)")
     args = p.parse_args(argv)
     raw, _ = scene_raw("bend")
+    if args.pier_width is not None:
+        raw = {**raw, "pier": [{**pier, "width": args.pier_width} for pier in raw["pier"]]}
     span, gap = span_and_gap(raw)
     items = members(raw, args.lengths, args.seeds, count=args.count, duration=args.duration, interval=args.interval,
                     turbulence=args.turbulence)
