@@ -19,8 +19,8 @@ from ..logs.params import DemParams
 from ..logs.timestep import STACK_CONTACTS, stable_dt
 from ..output.hdf5 import MAX_DIAGNOSTICS_ROWS, MAX_SNAPSHOTS
 from ..simulation import SCHEDULE_TOLERANCE
-from ..site import ReleaseError, Site, file_forest, file_piers, ground, log_diameters, log_lengths, place_patch, \
-    place_pier, random_cluster, read_cell_array, release_times, tree_density_cell
+from ..site import ReleaseError, Site, file_forest, file_piers, ground, log_diameters, log_lengths, log_volumes, \
+    place_patch, place_pier, random_cluster, read_cell_array, release_times, tree_density_cell
 from .params import dem_params, log_shapes
 
 RELEASE_PACKING_LIMIT = 0.3  # largest fraction of the release region the logs' plan area may cover
@@ -174,6 +174,13 @@ def _checked_logs(scene, grid, z_bed, fixed):
                          f"longer than the reach; allowed length < {grid.length:.6g} m (the centreline length)")
     if rel.s_end > grid.length:
         raise SceneError("logs.release.s_end", rel.s_end, f"beyond the outlet; allowed s_end <= {grid.length:.6g} m")
+    volume = rel.volume_rate
+    if volume is not None and volume[-1][1] == 0:
+        supplied = sum(0.5 * (r0 + r1) * (t1 - t0) for (t0, r0), (t1, r1) in zip(volume, volume[1:]))
+        needed = float(log_volumes(logs).sum())
+        if supplied < needed:
+            raise SceneError("logs.release.volume_rate", None, f"supplies {supplied:.4g} m3 of wood and then none; "
+                                                               f"the {logs.count} logs hold {needed:.4g} m3")
     width = float(np.mean(grid.length_xiface.sum(axis=1)))
     region = (rel.s_end - rel.s_start) * (rel.eta_to - rel.eta_from) * width
     areas = log_lengths(logs) * log_diameters(logs)

@@ -396,8 +396,8 @@ class ReleaseConfig:
     s_end: float = key(doc="release region: end", unit="m", gt=0)
     eta_from: float = key(0.0, doc="release region: fraction across where it starts", ge=0, le=1)
     eta_to: float = key(1.0, doc="release region: fraction across where it ends", ge=0, le=1)
-    start: float = key(0.0, doc="time the release begins: the first log enters then (with rate: once one log has "
-                                "been supplied)", unit="s", ge=0)
+    start: float = key(0.0, doc="time the release begins: the first log enters then (with rate or volume_rate: once "
+                                "it has been supplied)", unit="s", ge=0)
     interval: float = key(0.0, doc="time between successive logs entering the water: log k enters at start + k "
                                    "interval, where it was placed, once no log in the water lies over that place "
                                    "(0 = all at start, as a cluster)", unit="s", ge=0, le=1e5)
@@ -414,24 +414,40 @@ class ReleaseConfig:
                   "row at t = 0, then rising), rate >= 0, linear in between, the last rate held after the last row; "
                   "log k enters once k + 1 logs have been supplied, where it was placed, once no log in the water "
                   "lies over that place", min_items=1)
+    volume_rate: tuple[tuple[float, float], ...] | None = key(
+        None, doc="wood supply hydrograph instead of interval or rate: table [[t, m3 of wood per second], ...], read "
+                  "as rate is; log k enters once the wood supplied reaches the volume of logs 0..k (each a cylinder "
+                  "of its length and diameter)", min_items=1)
+
+    @property
+    def supply(self) -> tuple[str, tuple] | None:
+        """("rate" or "volume_rate", its table), or None: logs at start + k interval."""
+        for name in ("rate", "volume_rate"):
+            if getattr(self, name) is not None:
+                return name, getattr(self, name)
+        return None
 
     def check(self, path, given):
         if not self.s_end > self.s_start:
             raise SceneError(join(path, "s_end"), self.s_end, f"must exceed s_start = {self.s_start:g} m")
         if not self.eta_to > self.eta_from:
             raise SceneError(join(path, "eta_to"), self.eta_to, f"must exceed eta_from = {self.eta_from:g}")
-        if self.rate is None:
+        if self.rate is not None and self.volume_rate is not None:
+            raise SceneError(join(path, "volume_rate"), None, "give rate or volume_rate, not both")
+        if self.supply is None:
             return
+        name, table = self.supply
         if self.interval > 0:
-            raise SceneError(join(path, "interval"), self.interval, "give interval or rate, not both")
-        for k, (t, r) in enumerate(self.rate):
-            at = f"{join(path, 'rate')}[{k + 1}]"
+            raise SceneError(join(path, "interval"), self.interval, f"give interval or {name}, not both")
+        unit = "logs per second" if name == "rate" else "m3 per second"
+        for k, (t, r) in enumerate(table):
+            at = f"{join(path, name)}[{k + 1}]"
             if k == 0 and t != 0:
                 raise SceneError(at, [t, r], "the first row must be at t = 0 (logs.release.start)")
-            if k and not t > self.rate[k - 1][0]:
-                raise SceneError(at, [t, r], f"times must rise strictly (previous t = {self.rate[k - 1][0]:g} s)")
+            if k and not t > table[k - 1][0]:
+                raise SceneError(at, [t, r], f"times must rise strictly (previous t = {table[k - 1][0]:g} s)")
             if r < 0:
-                raise SceneError(at, [t, r], "negative rate; allowed logs per second >= 0")
+                raise SceneError(at, [t, r], f"negative rate; allowed {unit} >= 0")
 
 
 @dataclass(frozen=True, kw_only=True)

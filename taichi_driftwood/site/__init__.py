@@ -5,9 +5,9 @@ from .ground import ground, make_grid, read_cell_array
 from .release import LogPose, ReleaseError, random_cluster
 from .site import Site
 from .structure_files import file_forest, file_piers
-from .supply import log_diameters, log_lengths, release_times
+from .supply import log_diameters, log_lengths, log_volumes, release_times
 from .structures import PlacedPatch, PlacedPier, pier_width_cell, place_patch, place_pier, tree_density_cell
 
 __all__ = ["Site", "ground", "make_grid", "read_cell_array", "LogPose", "ReleaseError", "random_cluster",
-           "file_forest", "file_piers", "log_diameters", "log_lengths", "release_times", "PlacedPatch", "PlacedPier", "pier_width_cell",
+           "file_forest", "file_piers", "log_diameters", "log_lengths", "log_volumes", "release_times", "PlacedPatch", "PlacedPier", "pier_width_cell",
            "place_patch", "place_pier", "tree_density_cell"]

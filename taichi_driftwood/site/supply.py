@@ -47,13 +47,21 @@ def _drawn(dist, count: int, seed: int, stream: int) -> np.ndarray:
     return out
 
 
+def log_volumes(logs) -> np.ndarray:
+    """(count,) the wood volume of each log [m3]: a cylinder of its length and diameter."""
+    return 0.25 * math.pi * log_diameters(logs) ** 2 * log_lengths(logs)
+
+
 def release_times(logs) -> np.ndarray:
-    """(count,) when each log enters the water [s]: log k at start + k interval, or, with a supply rate,
-    at the time the rate's integral from start reaches k + 1."""
+    """(count,) when each log enters the water [s]: log k at start + k interval; with a supply rate, at
+    the time the rate's integral from start reaches k + 1; with a volume rate, where it reaches the
+    volume of logs 0..k."""
     rel, k = logs.release, np.arange(logs.count, dtype=np.float64)
-    if rel.rate is None:
+    if rel.supply is None:
         return rel.start + rel.interval * k
-    return rel.start + supply_times(np.asarray(rel.rate, dtype=np.float64), k + 1.0)
+    name, table = rel.supply
+    supplied = k + 1.0 if name == "rate" else np.cumsum(log_volumes(logs))
+    return rel.start + supply_times(np.asarray(table, dtype=np.float64), supplied)
 
 
 def supply_times(rate: np.ndarray, supplied: np.ndarray) -> np.ndarray:

@@ -1,5 +1,5 @@
 """What the river carries in: log lengths and diameters from distributions, and a supply hydrograph
-of logs per second, each against its exact answer; bad tables refused in one line; a run releases
+of logs or of wood volume per second, each against its exact answer; bad tables refused in one line; a run releases
 the logs when the supply says, each log built to its own diameter."""
 
 import math
@@ -10,7 +10,7 @@ import pytest
 from taichi_driftwood.build import build_simulation, validate
 from taichi_driftwood.config import Scene, SceneError
 from taichi_driftwood.logs.shapes import LogShape, element_diameters
-from taichi_driftwood.site import log_diameters, log_lengths, release_times
+from taichi_driftwood.site import log_diameters, log_lengths, log_volumes, release_times
 from taichi_driftwood.site.supply import supply_times
 
 SCENE = """
@@ -61,6 +61,14 @@ def test_a_constant_rate_supplies_a_log_every_one_over_rate_seconds():
     assert np.allclose(times, 1.0 + (np.arange(6) + 1) / 2.0, rtol=0, atol=1e-12)
 
 
+def test_a_constant_wood_supply_lets_each_log_in_once_its_volume_has_come():
+    q = 0.05  # m3 of wood per second
+    logs = scene_with(volume_rate=f"[[0.0, {q}]]").logs
+    volume = 0.25 * math.pi * 0.2 ** 2 * np.resize([4.0, 6.0], 6)  # cylinders of 4 and 6 m, 0.2 m thick
+    assert np.allclose(log_volumes(logs), volume, rtol=1e-15)
+    assert np.allclose(release_times(logs), 1.0 + np.cumsum(volume) / q, rtol=0, atol=1e-12)
+
+
 def test_a_rising_rate_supplies_as_its_integral_says():
     # rate R t / T: N(t) = R t^2 / (2 T), so log k enters at sqrt(2 T (k + 1) / R); the last rate held after T
     r, t_end = 4.0, 2.0
@@ -81,10 +89,23 @@ def test_a_rising_rate_supplies_as_its_integral_says():
     ({"rate": "[[0.0, 1.0]]", "interval": 2.0}, r"^logs\.release\.interval = 2\.0: give interval or rate, not both$"),
     ({"rate": "[[0.0, 2.0], [1.0, 0.0]]"}, r"^logs\.release\.rate: supplies 1 logs and then none; logs\.count = 6 "
                                            r"needs more$"),
+    ({"rate": "[[0.0, 1.0]]", "volume_rate": "[[0.0, 0.1]]"}, r"^logs\.release\.volume_rate: give rate or "
+                                                              r"volume_rate, not both$"),
+    ({"volume_rate": "[[0.0, 0.1]]", "interval": 2.0}, r"^logs\.release\.interval = 2\.0: give interval or "
+                                                       r"volume_rate, not both$"),
+    ({"volume_rate": "[[0.0, -0.1]]"}, r"^logs\.release\.volume_rate\[1\] = \[0\.0, -0\.1\]: negative rate; allowed "
+                                       r"m3 per second >= 0$"),
 ])
 def test_a_bad_supply_is_refused_in_one_line(release, message):
     with pytest.raises(SceneError, match=message):
         scene_with(**release)
+
+
+def test_a_wood_supply_that_ends_before_the_logs_have_come_is_refused_in_one_line():
+    # 0.1 m3/s falling to 0 over 10 s supplies 0.5 m3; the six logs (30 m of 0.2 m logs) hold 0.94 m3
+    with pytest.raises(SceneError, match=r"^logs\.release\.volume_rate: supplies 0\.5 m3 of wood and then none; the 6 "
+                                         r"logs hold 0\.9425 m3$"):
+        validate(scene_with(volume_rate="[[0.0, 0.1], [10.0, 0.0]]"))
 
 
 def test_lengths_drawn_from_a_distribution_keep_its_bounds_and_moments_and_the_seed_fixes_them():
