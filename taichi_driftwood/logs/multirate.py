@@ -7,21 +7,32 @@ most the reach
     rho = (1 + margin) s H,    s = the largest speed of any element or of the flow at any element,
 
 (the drag pulls each element's velocity towards the flow's, contacts exchange speed between logs;
-``margin`` covers what exceeds s). A log *drifts* over the advance when it is in the water, afloat,
-its capsule (the segment through its end elements, widened by its largest radius) is more than
-2 rho from every other log's, and no element is within rho of touching an obstacle (pier, tree,
-bank: ObstacleField.within). Nothing can then touch it before the advance ends, nor it anything:
-it skips the DEM steps and advances once by the exact solution of its linearised drag
+``margin`` covers what exceeds s). Two logs carried by the same current close their gap far slower
+than that, so the clearance between logs is also measured in the frame of each log's translation
+V_l: every element of log l moves at V_l within its spread w_l (the largest speed of its elements,
+or of the flow at them, relative to V_l), and a log that contacts may push (a neighbour within 2 rho,
+an obstacle within rho, the bed) can move it by more: its pull x_l, the largest |V_m - V_l| + w_m
+of those neighbours (|V_l| + w_l for an obstacle or the bed). A log *drifts* over the advance when it
+is in the water, afloat, no element is within min(rho, (1 + margin) (|V_l| + w_l) H) of touching an
+obstacle (pier, tree, bank: ObstacleField.within), and its capsule (the segment through its end
+elements, widened by its largest radius) is clear of every other log m's by more than
+
+    min(2 rho, max(skin, (1 + margin) (|V_l - V_m| + w_l + w_m + x_m) H)),
+
+x_m the pull on m from logs other than l. Nothing can then touch it before the advance ends, nor it
+anything: it skips the DEM steps and advances once by the exact solution of its linearised drag
 (drift.py), split where the drag's relaxation is fast, rotation included. The drag impulse of each
 element is summed into drag_impulse as in the DEM steps, and the log's momentum changes by exactly
 their sum, so the water loses what the log gains as before. A drifting log that moved skin/2 is
 relisted at the advance's first DEM step, where it now is.
 
-Safety is checked after the advance: every log (drifting or not) that moved further than rho, or a
-drifting log that ended faster than rho / H, is counted (drift_counts()["beyond_reach"]; zero in the
-tests' worst cases). The logs are hashed by centroid into cells of 2 e + 2 rho_cap (e the largest
-half extent of a log, rho_cap = REACH_CAP x e), so every capsule within 2 rho lies in the 3 x 3
-cells; an advance whose rho exceeds rho_cap, or whose hash bucket overflowed, lets no log drift.
+Safety is checked after the advance and counted (drift_counts()["beyond_reach"]; zero in the tests'
+worst cases): a log that substepped and whose end elements moved further than rho, or strayed from
+the straight translation V_l H by more than (1 + margin) (w_l + x_l) H; a drifting log that ended
+faster than rho / H, or whose ends' velocity left V_l by more than (1 + margin) w_l. The logs are
+hashed by centroid into cells of 2 e + 2 rho_cap (e the largest half extent of a log, rho_cap =
+REACH_CAP x e), so every capsule within 2 rho lies in the 3 x 3 cells; an advance whose rho exceeds
+rho_cap, or whose hash bucket overflowed, lets no log drift.
 """
 
 import math
@@ -40,6 +51,8 @@ REACH_CAP = 1.0          # largest reach rho that lets logs drift, x the largest
 MAX_DRIFT_SPLITS = 64    # a drift over H is split into at most this many exact linearised steps
 BUCKET_FLOOR = 8         # least capacity of a log-hash bucket
 TALLIES = ("drifting", "in_water", "closed", "beyond_reach")   # drift_tally's counters (drift_counts)
+NO_PULLER = -1           # drift_pull_from: no log pulls (or an obstacle, the bed)
+OBSTACLE = -2
 
 
 def segment_gap_host(a0, a1, b0, b1) -> float:
@@ -95,6 +108,10 @@ class MultiRate:
         self.log_radius.from_numpy(log_radius)
         self.drifting = ti.field(ti.i8, n)                   # 1: drifts over this advance (no DEM steps)
         self.drift_from = ti.Vector.field(3, float, n)       # centroid [m] and angle [rad] when the advance began
+        self.drift_frame = ti.Vector.field(2, float, n)      # V_l: the log's velocity when the advance began [m/s]
+        self.drift_spread = ti.field(float, n)               # w_l: its elements' and flow's speed relative to V_l
+        self.drift_pull = ti.Vector.field(2, float, n)       # x_l: the largest and second pull on it [m/s]
+        self.drift_pull_from = ti.field(ti.i32, n)           # the log of the largest pull (NO_PULLER, OBSTACLE)
         self.drift_speed = ti.field(float, ())               # s: fastest element or flow at an element [m/s]
         self.drift_reach = ti.field(float, ())               # rho: how far an element may go in the advance [m]
         self.drift_open = ti.field(ti.i32, ())               # 1: rho <= reach_cap, the logs hashed
@@ -108,19 +125,24 @@ class MultiRate:
         self.drift_speed[None] = 0.0
         for l in range(self.n_logs):
             self.drift_from[l] = ti.Vector([self.centroid[l][0], self.centroid[l][1], self.angle[l]])
+            self.drift_frame[l] = self.log_velocity[l]
             if self.retired[l] == 0:
                 ti.atomic_max(self.drift_speed[None], self.fastest_element(l))
+                self.drift_spread[l] = self.spread(l)
         reach = (1.0 + ti.static(self.params.multirate_margin)) * self.drift_speed[None] * horizon
         self.drift_reach[None] = reach
         self.drift_open[None] = ti.cast(reach <= ti.static(self.reach_cap), ti.i32)
         self.log_hash.overflow[None] = 0
         self.log_hash.rebin(self.centroid, self.drift_open, self.retired)
         for l in range(self.n_logs):
+            if self.retired[l] == 0 and self.drift_open[None] != 0 and self.log_hash.overflow[None] == 0:
+                self.find_pulls(l, reach)
+        for l in range(self.n_logs):
             self.drifting[l] = ti.i8(0)
             if self.retired[l] == 0:
                 self.drift_tally[1] += 1
                 if self.drift_open[None] != 0 and self.log_hash.overflow[None] == 0:
-                    if self.clear_of_everything(l, reach):
+                    if self.clear_of_everything(l, reach, horizon):
                         self.drifting[l] = ti.i8(1)
         if self.drift_open[None] == 0 or self.log_hash.overflow[None] != 0:
             self.drift_tally[2] += 1
@@ -143,6 +165,76 @@ class MultiRate:
         return fastest
 
     @ti.func
+    def spread(self, l):
+        """w_l: the largest speed of log l's elements (at an end: speed is convex along the log) and of
+        the flow at any of them, relative to the log's velocity V_l [m/s]."""
+        fastest = 0.0
+        for k in range(self.first[l], self.first[l] + self.count[l]):
+            fastest = ti.max(fastest, (self.flow_velocity[k] - self.log_velocity[l]).norm())
+        for e in ti.static(range(2)):
+            k = self.first[l] + e * (self.count[l] - 1)
+            fastest = ti.max(fastest, ti.abs(self.omega[l] * self.offset[k]))
+        return fastest
+
+    @ti.func
+    def near_obstacle(self, l, reach):
+        """Whether an element of log l is within ``reach`` of touching an obstacle of its centroid's coarse bin."""
+        near = False
+        if ti.static(self.obstacles.count > 0):
+            axis = axis_of(self.angle[l])
+            b = self.coarse_obstacles.bin_of(self.centroid[l])
+            for s in range(self.coarse_obstacles.bin_start[b], self.coarse_obstacles.bin_start[b + 1]):
+                o = self.coarse_obstacles.bin_item[s]
+                for k in range(self.first[l], self.first[l] + self.count[l]):
+                    x = self.centroid[l] + self.offset[k] * axis
+                    if not near and self.coarse_obstacles.within(o, x, self.radius[k], reach):
+                        near = True
+        return near
+
+    @ti.func
+    def grounded(self, l):
+        on_bed = False
+        if ti.static(self.features.grounding):
+            for k in range(self.first[l], self.first[l] + self.count[l]):
+                if self.bed_load[k] > 0.0:
+                    on_bed = True
+        return on_bed
+
+    @ti.func
+    def find_pulls(self, l, reach):
+        """x_l, the largest two pulls on log l (|V_m - V_l| + w_m of a log m within 2 rho, |V_l| + w_l of an
+        obstacle within rho or the bed), and the log of the largest."""
+        first, second, source = 0.0, 0.0, NO_PULLER
+        if self.grounded(l):
+            first, source = self.drift_frame[l].norm() + self.drift_spread[l], OBSTACLE
+        elif self.near_obstacle(l, reach):
+            first, source = self.drift_frame[l].norm() + self.drift_spread[l], OBSTACLE
+        if ti.static(self.features.log_contacts):
+            a0, a1 = self.log_ends(l)
+            home = cell_of(self.centroid[l], self.log_hash.cell_size)
+            for neighbour in range(NEIGHBOUR_CELLS):
+                b = bucket_of(home + ti.Vector([neighbour % 3 - 1, neighbour // 3 - 1]), self.log_hash.mask)
+                for s in range(self.log_hash.bucket_size(b)):
+                    m = self.log_hash.items[b, s]
+                    if m != l:
+                        b0, b1 = self.log_ends(m)
+                        if segment_gap(a0, a1, b0, b1) - self.log_radius[l] - self.log_radius[m] <= 2.0 * reach:
+                            pull = (self.drift_frame[m] - self.drift_frame[l]).norm() + self.drift_spread[m]
+                            if pull > first:
+                                second = first
+                                first = pull
+                                source = m
+                            elif pull > second:
+                                second = pull
+        self.drift_pull[l] = ti.Vector([first, second])
+        self.drift_pull_from[l] = source
+
+    @ti.func
+    def pull_but(self, m, l):
+        """x_m without log l's own pull."""
+        return self.drift_pull[m][1] if self.drift_pull_from[m] == l else self.drift_pull[m][0]
+
+    @ti.func
     def log_ends(self, l):
         """Centres of log l's two end elements [m] (from its state: a lone log's are placed only when read)."""
         axis = axis_of(self.angle[l])
@@ -150,14 +242,16 @@ class MultiRate:
         return self.centroid[l] + self.offset[tip] * axis, self.centroid[l] + self.offset[butt] * axis
 
     @ti.func
-    def clear_of_everything(self, l, reach):
-        """Whether log l is afloat, more than 2 rho from every other log in the water and more than
-        rho from touching any obstacle (the obstacles of its centroid's coarse bin)."""
+    def clear_of_everything(self, l, reach, horizon):
+        """Whether log l is afloat, clear of every other log in the water by min(2 rho, its relative reach)
+        and more than min(rho, its own reach) from touching any obstacle (module docstring)."""
+        grow = (1.0 + ti.static(self.params.multirate_margin)) * horizon
+        own = self.drift_frame[l].norm() + self.drift_spread[l]
         clear = True
-        if ti.static(self.features.grounding):
-            for k in range(self.first[l], self.first[l] + self.count[l]):
-                if self.bed_load[k] > 0.0:
-                    clear = False
+        if self.grounded(l):
+            clear = False
+        elif self.near_obstacle(l, ti.min(reach, grow * own)):
+            clear = False
         if ti.static(self.features.log_contacts):
             a0, a1 = self.log_ends(l)
             home = cell_of(self.centroid[l], self.log_hash.cell_size)
@@ -167,17 +261,11 @@ class MultiRate:
                     m = self.log_hash.items[b, s]
                     if m != l and clear:
                         b0, b1 = self.log_ends(m)
-                        if segment_gap(a0, a1, b0, b1) - self.log_radius[l] - self.log_radius[m] <= 2.0 * reach:
+                        closing = ((self.drift_frame[l] - self.drift_frame[m]).norm() + self.drift_spread[l]
+                                   + self.drift_spread[m] + self.pull_but(m, l))
+                        need = ti.min(2.0 * reach, ti.max(ti.static(self.skin), grow * closing))
+                        if segment_gap(a0, a1, b0, b1) - self.log_radius[l] - self.log_radius[m] <= need:
                             clear = False
-        if ti.static(self.obstacles.count > 0):
-            axis = axis_of(self.angle[l])
-            b = self.coarse_obstacles.bin_of(self.centroid[l])
-            for s in range(self.coarse_obstacles.bin_start[b], self.coarse_obstacles.bin_start[b + 1]):
-                o = self.coarse_obstacles.bin_item[s]
-                for k in range(self.first[l], self.first[l] + self.count[l]):
-                    x = self.centroid[l] + self.offset[k] * axis
-                    if clear and self.coarse_obstacles.within(o, x, self.radius[k], reach):
-                        clear = False
         return clear
 
     # ---------------------------------------------------------------- the drift
@@ -236,9 +324,10 @@ class MultiRate:
         self.centroid[l] = centroid
         self.angle[l] = angle
         self.place_elements(l, -V[2])
+        spread = (1.0 + ti.static(self.params.multirate_margin)) * self.drift_spread[l]
         for e in ti.static(range(2)):   # the reach held at the end too (speed is convex along the log)
             k = self.first[l] + e * (self.count[l] - 1)
-            if self.velocity[k].norm() * horizon > reach:
+            if self.velocity[k].norm() * horizon > reach or (self.velocity[k] - self.drift_frame[l]).norm() > spread:
                 self.drift_tally[3] += 1
         if self.moved_since_listed(l) > (0.5 * self.skin) ** 2:
             self.mark_stale(l)
@@ -266,20 +355,24 @@ class MultiRate:
 
     # ---------------------------------------------------------------- after the advance
     @ti.func
-    def check_reach(self):
-        """After an advance: a log in the water whose end elements moved further than rho is counted
-        (drift_tally beyond_reach; a drifting log's end speed is checked in :meth:`drift`)."""
+    def check_reach(self, horizon):
+        """After an advance: a log in the water that substepped and whose end elements moved further
+        than rho, or strayed from V_l H by more than (1 + margin) (w_l + x_l) H, is counted (drift_tally
+        beyond_reach; a drifting log's end speed is checked in :meth:`drift`)."""
         reach = self.drift_reach[None]
+        grow = (1.0 + ti.static(self.params.multirate_margin)) * horizon
         for l in range(self.n_logs):
             if self.retired[l] == 0 and self.drifting[l] == 0:
                 start = self.drift_from[l]
                 before, after = axis_of(start[2]), axis_of(self.angle[l])
-                moved = 0.0
+                moved, strayed = 0.0, 0.0
                 for e in ti.static(range(2)):
                     k = self.first[l] + e * (self.count[l] - 1)
                     shift = self.centroid[l] + self.offset[k] * after - ti.Vector([start[0], start[1]]) - self.offset[k] * before
                     moved = ti.max(moved, shift.norm())
-                if moved > reach:
+                    strayed = ti.max(strayed, (shift - self.drift_frame[l] * horizon).norm())
+                pulled = self.drift_open[None] != 0 and self.log_hash.overflow[None] == 0
+                if moved > reach or (pulled and strayed > grow * (self.drift_spread[l] + self.drift_pull[l][0])):
                     self.drift_tally[3] += 1
 
     def drift_counts(self) -> dict[str, int]:

@@ -270,8 +270,8 @@ class LogSystem(VerletLists, ElementForces, RigidMotion, MultiRate, LogReadout):
         self.drift_lone_logs(n_substeps)
 
     @ti.kernel
-    def _check_reach(self):
-        self.check_reach()
+    def _check_reach(self, n_substeps: ti.i32):
+        self.check_reach(n_substeps * self.params.dt)
 
     @ti.kernel
     def _advance_parallel(self):
@@ -294,7 +294,7 @@ class LogSystem(VerletLists, ElementForces, RigidMotion, MultiRate, LogReadout):
                 self._advance_parallel()
             overflows = self._read_overflows()
         if self.params.multirate:
-            self._check_reach()
+            self._check_reach(n_substeps)
         self.steps += n_substeps
         self._check_capacity(overflows)
 

@@ -107,12 +107,12 @@ def test_free_log_drifts_as_the_substeps_do():
 
 
 def _advance_through(system, advances):
-    """Advance, recording the largest overlap and the drift tallies."""
+    """Advance, recording the largest overlap and the drift tallies (none when substepping)."""
     peak = 0.0
     for _ in range(advances):
         system.advance(ADVANCE)
         peak = max(peak, system.max_overlap())
-    return peak, system.drift_counts()
+    return peak, system.drift_counts() if system.params.multirate else None
 
 
 def test_fast_log_at_a_pier_from_just_outside_the_reach_stops_at_it():
@@ -163,3 +163,45 @@ def test_log_released_against_a_bank_never_drifts_and_stays_in():
     assert counts["drifting"] == 0 and counts["beyond_reach"] == 0
     assert system.element_positions()[:, 1].min() > 0.0
     assert peak < 0.005 * SHAPE.diameter
+
+
+def test_logs_carried_side_by_side_drift_closer_than_the_fixed_frame_reach():
+    """Two logs 0.3 m apart (surface to surface) carried at 3 m/s by a current sheared by 0.1 m/s
+    across them: in a fixed frame each could travel rho = 1.2 m in a flow step, and neither would
+    drift; relative to each other they close at most at 0.1 m/s, so both drift every advance and end
+    where the substepped logs do."""
+    ends = []
+    for params in (DemParams(), MULTIRATE):
+        system = LogSystem([SHAPE, SHAPE], [[0.0, 0.0], [0.0, 0.5]], [0.0, 0.0], [[3.0, 0.0], [3.0, 0.0]],
+                           params=params, features=AFLOAT)
+        flow = np.zeros((system.n_elements, 2))
+        flow[:, 0] = np.repeat([3.0, 3.1], system.n_elements // 2)
+        system.set_flow(flow)
+        peak, counts = _advance_through(system, 5)
+        ends.append(system.log_state())
+    assert counts["drifting"] == 10 and counts["beyond_reach"] == 0 and peak == 0.0
+    substepped, drifted = ends
+    assert np.abs(drifted["centroid"] - substepped["centroid"]).max() < 2e-3
+    assert np.diff(drifted["centroid"][:, 1])[0] > 0.49   # still side by side
+
+
+def test_a_log_beside_one_that_another_is_about_to_hit_substeps():
+    """Logs A and B side by side at 3 m/s, 0.3 m apart, and log C 1 m beside B closing on it at 3 m/s
+    across the flow: C may push B onto A within the flow step (B's pull is 3 m/s), so A substeps,
+    though A and B alone would drift; the three keep their order and overlap as little as when every
+    log substeps."""
+    centroids = [[0.0, 0.5], [0.0, 0.0], [0.0, -1.2]]   # A, B, C: 0.3 m and 1.0 m surface gaps
+    velocities = [[3.0, 0.0], [3.0, 0.0], [3.0, 3.0]]
+    peaks, drifting = [], []
+    for params in (DemParams(), MULTIRATE):
+        system = LogSystem([SHAPE] * 3, centroids, [0.0] * 3, velocities, params=params, features=AFLOAT)
+        system.set_flow(np.repeat(velocities, system.n_elements // 3, axis=0))
+        system.advance(ADVANCE)
+        if params.multirate:
+            drifting.append(system.drift_counts()["drifting"])
+        peak, counts = _advance_through(system, 4)
+        peaks.append(peak)
+        y = system.log_state()["centroid"][:, 1]
+        assert y[0] > y[1] > y[2]   # A above B above C: nobody passed through
+    assert drifting == [0] and counts["beyond_reach"] == 0
+    assert peaks[1] < 1.5 * peaks[0] + 0.01 * SHAPE.diameter
