@@ -10,7 +10,8 @@ Each case runs in a fresh process (so that its peak RSS, resource.getrusage, is 
 with ``logs.count`` = N released at once (interval 0) on bench_scaling's lattice from s = 20 m, which
 holds up to 2,760 logs before the first bridge at 1 km (more would overlap its piers), ``grid.nj``
 cells across (aspect 2.5), the flood's discharge at t = 0 (100 m3/s); then bench_scaling.measure:
-two untimed steps, ``--repeats`` blocks of ``--steps`` coupled steps, medians, the parts of a step.
+two untimed steps, ``--warm`` simulated seconds untimed, ``--repeats`` blocks of ``--steps`` coupled
+steps, medians, the parts of a step (and the share of the log-advances drifting in them).
 ``--substeps``: dem.substeps (default 'auto', 400 DEM steps per flow step at most, as balanced).
 ``--release reach`` places them instead at random over the whole reach (s = 20 m to 20 m before the
 outlet, 2-98 % of the width, headings random, clear of each other and of the piers; the scene's seed),
@@ -57,7 +58,7 @@ def one_case(args) -> dict:
     substeps = args.substeps if args.substeps == "auto" else int(args.substeps)
     lattice = args.release == "lattice"
     row = measure(flood_raw(args.case_count, args.case_nj, substeps, args.case_multirate == "on", lattice),
-                  args.steps, args.repeats, lattice=lattice)
+                  args.steps, args.repeats, lattice=lattice, warm_s=args.warm)
     row["case"] = f"{args.case_count} logs, nj {args.case_nj}" + ("" if lattice else ", over the reach")
     return row
 
@@ -70,6 +71,9 @@ def main(argv=None) -> int:
     p.add_argument("--substeps", default="auto")
     p.add_argument("--release", default="lattice", choices=["lattice", "reach"],
                    help="where the logs start: bench_scaling's lattice, or at random over the whole reach")
+    p.add_argument("--warm", type=float, default=0.0,
+                   help="simulated seconds run untimed before the timed steps (the logs released at rest "
+                        "take about 1 s to reach the current's speed)")
     p.add_argument("--steps", type=int, default=5)
     p.add_argument("--repeats", type=int, default=2)
     p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "vulkan", "gpu"))

@@ -113,7 +113,10 @@ class Timers:
         setattr(obj, name, timed)
 
 
-def measure(raw: dict, steps: int, repeats: int, with_logs: bool = True, lattice: bool = True) -> dict:
+def measure(raw: dict, steps: int, repeats: int, with_logs: bool = True, lattice: bool = True,
+            warm_s: float = 0.0) -> dict:
+    """The cost of a step of ``raw``'s simulation: compiled by two steps, run untimed to ``warm_s``
+    simulated seconds, then ``repeats`` blocks of ``steps`` timed steps."""
     import importlib
 
     import taichi as ti
@@ -145,6 +148,10 @@ def measure(raw: dict, steps: int, repeats: int, with_logs: bool = True, lattice
         sim.time_step()
     ti.sync()
     compile_s = time.perf_counter() - t0
+    while sim.clock.time < warm_s:
+        sim.time_step()
+    multirate = sim.logs is not None and sim.logs.params.multirate
+    before = sim.logs.drift_counts() if multirate else None
     blocks, sim_time, dem_steps = [], [], 0
     timers.on = True
     for _ in range(repeats):
@@ -162,8 +169,8 @@ def measure(raw: dict, steps: int, repeats: int, with_logs: bool = True, lattice
     n_elements = sim.logs.n_elements if sim.logs is not None else 0
     cells = int(np.prod(sim.site.grid.shape))
     drifting = math.nan
-    if sim.logs is not None and sim.logs.params.multirate:
-        counts = sim.logs.drift_counts()
+    if multirate:  # over the timed steps
+        counts = {k: v - before[k] for k, v in sim.logs.drift_counts().items()}
         drifting = counts["drifting"] / max(counts["in_water"], 1)
     return {"logs": sim.logs.n_logs if sim.logs is not None else 0, "elements": n_elements, "cells": cells,
             "grid_shape": list(sim.site.grid.shape), "build_s": build_s, "compile_s": compile_s,
