@@ -11,15 +11,22 @@ most the reach
 than that, so the clearance between logs is also measured in the frame of each log's translation
 V_l: every element of log l moves at V_l within its spread w_l (the largest speed of its elements,
 or of the flow at them, relative to V_l), and a log that contacts may push (a neighbour within 2 rho,
-an obstacle within rho, the bed) can move it by more: its pull x_l, the largest |V_m - V_l| + w_m
-of those neighbours (|V_l| + w_l for an obstacle or the bed). A log *drifts* over the advance when it
-is in the water, afloat, no element is within min(rho, (1 + margin) (|V_l| + w_l) H) of touching an
-obstacle (pier, tree, bank: ObstacleField.within), and its capsule (the segment through its end
-elements, widened by its largest radius) is clear of every other log m's by more than
+an obstacle within rho, the bed) can move it by more: its pull x_l, the largest |V_m - V_l| + w_m +
+x_m of those neighbours (|V_l| + w_l for an obstacle or the bed; followed along chains of
+PULL_PASSES logs, each at most 2 s). A log is a *candidate* when it is in the water, afloat, no
+element is within min(rho, (1 + margin) (|V_l| + w_l) H) of touching an obstacle (pier, tree,
+bank: ObstacleField.within), and its capsule (the segment through its end elements, widened by its
+largest radius) is clear of every other log m's by more than
 
-    min(2 rho, max(skin, (1 + margin) (|V_l - V_m| + w_l + w_m + x_m) H)),
+    min(2 rho, max(skin, (1 + margin) (|V_l - V_m| + w_l + w_m) H)),
 
-x_m the pull on m from logs other than l. Nothing can then touch it before the advance ends, nor it
+which is enough while both drift. A drifting log is placed where it ends the advance before the DEM
+steps, so against a log m that substeps the clearance is the fixed frame's,
+
+    min(2 rho, (1 + margin) (|V_l| + w_l + |V_m| + w_m + x_m) H),
+
+x_m the pull on m from logs other than l: the candidates that fail it are dropped, again until
+none is (drift_prune), and the rest *drift* over the advance. Nothing can then touch it before the advance ends, nor it
 anything: it skips the DEM steps and advances once by the exact solution of its linearised drag
 (drift.py), split where the drag's relaxation is fast, rotation included. The drag impulse of each
 element is summed into drag_impulse as in the DEM steps, and the log's momentum changes by exactly
@@ -53,6 +60,7 @@ BUCKET_FLOOR = 8         # least capacity of a log-hash bucket
 TALLIES = ("drifting", "in_water", "closed", "beyond_reach")   # drift_tally's counters (drift_counts)
 NO_PULLER = -1           # drift_pull_from: no log pulls (or an obstacle, the bed)
 OBSTACLE = -2
+PULL_PASSES = 4          # the pulls follow chains of this many logs pressing on each other
 
 
 def segment_gap_host(a0, a1, b0, b1) -> float:
@@ -112,15 +120,19 @@ class MultiRate:
         self.drift_spread = ti.field(float, n)               # w_l: its elements' and flow's speed relative to V_l
         self.drift_pull = ti.Vector.field(2, float, n)       # x_l: the largest and second pull on it [m/s]
         self.drift_pull_from = ti.field(ti.i32, n)           # the log of the largest pull (NO_PULLER, OBSTACLE)
+        self.drift_pull_next = ti.Vector.field(2, float, n)  # the pass being computed (find_pulls)
+        self.drift_pull_from_next = ti.field(ti.i32, n)
         self.drift_speed = ti.field(float, ())               # s: fastest element or flow at an element [m/s]
         self.drift_reach = ti.field(float, ())               # rho: how far an element may go in the advance [m]
         self.drift_open = ti.field(ti.i32, ())               # 1: rho <= reach_cap, the logs hashed
         self.drift_tally = ti.field(ti.i64, len(TALLIES))    # since built: see TALLIES and drift_counts
+        self.drift_dropped = ti.field(ti.i32, ())            # candidates dropped by the last drift_prune
 
     # ---------------------------------------------------------------- who drifts
     @ti.func
-    def drift_lone_logs(self, n_substeps):
-        """Before an advance of n DEM steps: find the logs that drift over it and drift them."""
+    def drift_candidates(self, n_substeps):
+        """Before an advance of n DEM steps: rho, each log's frame, spread and pulls, and the candidates,
+        the logs clear of everything in their frame (module docstring)."""
         horizon = n_substeps * self.params.dt
         self.drift_speed[None] = 0.0
         for l in range(self.n_logs):
@@ -135,8 +147,16 @@ class MultiRate:
         self.log_hash.overflow[None] = 0
         self.log_hash.rebin(self.centroid, self.drift_open, self.retired)
         for l in range(self.n_logs):
-            if self.retired[l] == 0 and self.drift_open[None] != 0 and self.log_hash.overflow[None] == 0:
-                self.find_pulls(l, reach)
+            self.drift_pull[l] = ti.Vector([0.0, 0.0])
+            self.drift_pull_from[l] = NO_PULLER
+        for _ in ti.static(range(PULL_PASSES)):   # double-buffered: each pass reads the last one's pulls
+            for l in range(self.n_logs):
+                if self.retired[l] == 0 and self.drift_open[None] != 0 and self.log_hash.overflow[None] == 0:
+                    self.find_pulls(l, reach)
+            for l in range(self.n_logs):
+                if self.retired[l] == 0 and self.drift_open[None] != 0 and self.log_hash.overflow[None] == 0:
+                    self.drift_pull[l] = self.drift_pull_next[l]
+                    self.drift_pull_from[l] = self.drift_pull_from_next[l]
         for l in range(self.n_logs):
             self.drifting[l] = ti.i8(0)
             if self.retired[l] == 0:
@@ -146,10 +166,46 @@ class MultiRate:
                         self.drifting[l] = ti.i8(1)
         if self.drift_open[None] == 0 or self.log_hash.overflow[None] != 0:
             self.drift_tally[2] += 1
+
+    @ti.func
+    def drift_prune(self, n_substeps):
+        """Drop the candidates that a log staying behind could touch: a drifting log is placed where
+        it ends the advance before the DEM steps, so a substepping log m is cleared in the fixed frame,
+        by min(2 rho, (1 + margin) (|V_l| + w_l + |V_m| + w_m + x_m) H). Returns how many were dropped
+        (the advance drifts the candidates once none is)."""
+        grow = (1.0 + ti.static(self.params.multirate_margin)) * n_substeps * self.params.dt
+        reach = self.drift_reach[None]
+        self.drift_dropped[None] = 0
+        if ti.static(self.features.log_contacts):
+            for l in range(self.n_logs):
+                if self.drifting[l] != 0:
+                    a0, a1 = self.log_ends(l)
+                    home = cell_of(self.centroid[l], self.log_hash.cell_size)
+                    own = self.drift_frame[l].norm() + self.drift_spread[l]
+                    stays = False
+                    for neighbour in range(NEIGHBOUR_CELLS):
+                        b = bucket_of(home + ti.Vector([neighbour % 3 - 1, neighbour // 3 - 1]), self.log_hash.mask)
+                        for s in range(self.log_hash.bucket_size(b)):
+                            m = self.log_hash.items[b, s]
+                            if m != l and not stays and self.drifting[m] == 0:
+                                b0, b1 = self.log_ends(m)
+                                moves = self.drift_frame[m].norm() + self.drift_spread[m] + self.pull_but(m, l)
+                                need = ti.min(2.0 * reach, grow * (own + moves))
+                                if segment_gap(a0, a1, b0, b1) - self.log_radius[l] - self.log_radius[m] <= need:
+                                    stays = True
+                    if stays:
+                        self.drifting[l] = ti.i8(0)
+                        ti.atomic_add(self.drift_dropped[None], 1)
+        return self.drift_dropped[None]
+
+    @ti.func
+    def drift_chosen(self, n_substeps):
+        """Drift the logs that stayed candidates."""
+        horizon = n_substeps * self.params.dt
         for l in range(self.n_logs):
             if self.drifting[l] != 0:
                 self.drift_tally[0] += 1
-                self.drift(l, horizon, reach)
+                self.drift(l, horizon, self.drift_reach[None])
 
     @ti.func
     def fastest_element(self, l):
@@ -202,8 +258,10 @@ class MultiRate:
 
     @ti.func
     def find_pulls(self, l, reach):
-        """x_l, the largest two pulls on log l (|V_m - V_l| + w_m of a log m within 2 rho, |V_l| + w_l of an
-        obstacle within rho or the bed), and the log of the largest."""
+        """One pass of x_l, the largest two pulls on log l, into drift_pull_next: |V_l| + w_l of an obstacle
+        within rho or of the bed, and |V_m - V_l| + w_m + x_m of a log m within 2 rho (x_m without l's own
+        pull, from the last pass: a chain of PULL_PASSES logs is followed), each at most 2 s; and the log
+        of the largest."""
         first, second, source = 0.0, 0.0, NO_PULLER
         if self.grounded(l):
             first, source = self.drift_frame[l].norm() + self.drift_spread[l], OBSTACLE
@@ -219,15 +277,16 @@ class MultiRate:
                     if m != l:
                         b0, b1 = self.log_ends(m)
                         if segment_gap(a0, a1, b0, b1) - self.log_radius[l] - self.log_radius[m] <= 2.0 * reach:
-                            pull = (self.drift_frame[m] - self.drift_frame[l]).norm() + self.drift_spread[m]
+                            pull = ti.min((self.drift_frame[m] - self.drift_frame[l]).norm() + self.drift_spread[m]
+                                          + self.pull_but(m, l), 2.0 * self.drift_speed[None])
                             if pull > first:
                                 second = first
                                 first = pull
                                 source = m
                             elif pull > second:
                                 second = pull
-        self.drift_pull[l] = ti.Vector([first, second])
-        self.drift_pull_from[l] = source
+        self.drift_pull_next[l] = ti.Vector([first, second])
+        self.drift_pull_from_next[l] = source
 
     @ti.func
     def pull_but(self, m, l):
@@ -243,8 +302,9 @@ class MultiRate:
 
     @ti.func
     def clear_of_everything(self, l, reach, horizon):
-        """Whether log l is afloat, clear of every other log in the water by min(2 rho, its relative reach)
-        and more than min(rho, its own reach) from touching any obstacle (module docstring)."""
+        """Whether log l is afloat, clear of every other log in the water by min(2 rho, their relative
+        reach) (enough if both drift: drift_prune drops it when the other stays) and more than min(rho,
+        its own reach) from touching any obstacle (module docstring)."""
         grow = (1.0 + ti.static(self.params.multirate_margin)) * horizon
         own = self.drift_frame[l].norm() + self.drift_spread[l]
         clear = True
@@ -261,8 +321,8 @@ class MultiRate:
                     m = self.log_hash.items[b, s]
                     if m != l and clear:
                         b0, b1 = self.log_ends(m)
-                        closing = ((self.drift_frame[l] - self.drift_frame[m]).norm() + self.drift_spread[l]
-                                   + self.drift_spread[m] + self.pull_but(m, l))
+                        closing = (self.drift_frame[l] - self.drift_frame[m]).norm() + self.drift_spread[l] \
+                            + self.drift_spread[m]
                         need = ti.min(2.0 * reach, ti.max(ti.static(self.skin), grow * closing))
                         if segment_gap(a0, a1, b0, b1) - self.log_radius[l] - self.log_radius[m] <= need:
                             clear = False

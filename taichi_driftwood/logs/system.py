@@ -265,9 +265,23 @@ class LogSystem(VerletLists, ElementForces, RigidMotion, MultiRate, LogReadout):
         self.all_fluid_factors()
 
     @ti.kernel
-    def _drift_lone_logs(self, n_substeps: ti.i32):
+    def _drift_candidates(self, n_substeps: ti.i32):
+        self.drift_candidates(n_substeps)
+
+    @ti.kernel
+    def _drift_prune(self, n_substeps: ti.i32) -> ti.i32:
+        return self.drift_prune(n_substeps)
+
+    @ti.kernel
+    def _drift_chosen(self, n_substeps: ti.i32):
+        self.drift_chosen(n_substeps)
+
+    def _drift_lone_logs(self, n_substeps: int):
         """Multi-rate: the logs that reach nothing within n DEM steps drift over them (multirate.py)."""
-        self.drift_lone_logs(n_substeps)
+        self._drift_candidates(n_substeps)
+        while self._drift_prune(n_substeps) > 0:
+            pass
+        self._drift_chosen(n_substeps)
 
     @ti.kernel
     def _check_reach(self, n_substeps: ti.i32):

@@ -205,3 +205,24 @@ def test_a_log_beside_one_that_another_is_about_to_hit_substeps():
         assert y[0] > y[1] > y[2]   # A above B above C: nobody passed through
     assert drifting == [0] and counts["beyond_reach"] == 0
     assert peaks[1] < 1.5 * peaks[0] + 0.01 * SHAPE.diameter
+
+
+def test_a_log_close_behind_one_that_substeps_substeps_too():
+    """Log M at 3 m/s, its tip 0.3 m from a pier (so it substeps), and log L 0.1 m behind it at the
+    same speed: in their own frame they close at nothing, but a drifting log is placed where it ends
+    the advance before the DEM steps, 0.6 m on, into M's place; so L substeps, and the two press on
+    the pier overlapping as little as when every log substeps."""
+    pier = Obstacles(circles=[[0.0, 0.0, 0.5]])
+    tip = -0.5 - 0.1 - 0.3                                  # M's tip element's centre
+    centroids = [[tip - 1.9, 0.0], [tip - 1.9 - 4.1, 0.0]]   # M, then L 0.1 m behind (surfaces)
+    peaks = []
+    for params in (DemParams(), MULTIRATE):
+        system = LogSystem([SHAPE, SHAPE], centroids, [0.0, 0.0], [[3.0, 0.0], [3.0, 0.0]], obstacles=pier,
+                           params=params, features=AFLOAT)
+        _drift_flow(system, [3.0, 0.0])
+        system.advance(ADVANCE)
+        first = system.drift_counts()["drifting"] if params.multirate else None
+        peak, counts = _advance_through(system, 4)
+        peaks.append(max(peak, system.max_overlap()))
+    assert first == 0 and counts["beyond_reach"] == 0
+    assert peaks[1] < 1.5 * peaks[0] + 0.01 * SHAPE.diameter
