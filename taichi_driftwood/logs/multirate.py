@@ -121,6 +121,7 @@ class MultiRate:
         self.drift_pull = ti.Vector.field(2, float, n)       # x_l: the largest and second pull on it [m/s]
         self.drift_pull_from = ti.field(ti.i32, n)           # the log of the largest pull (NO_PULLER, OBSTACLE)
         self.drift_pull_next = ti.Vector.field(2, float, n)  # the pass being computed (find_pulls)
+        self.drift_held = ti.field(ti.i8, n)                 # 1: on the bed, or within rho of an obstacle
         self.drift_pull_from_next = ti.field(ti.i32, n)
         self.drift_speed = ti.field(float, ())               # s: fastest element or flow at an element [m/s]
         self.drift_reach = ti.field(float, ())               # rho: how far an element may go in the advance [m]
@@ -149,6 +150,12 @@ class MultiRate:
         for l in range(self.n_logs):
             self.drift_pull[l] = ti.Vector([0.0, 0.0])
             self.drift_pull_from[l] = NO_PULLER
+            self.drift_held[l] = ti.i8(0)
+            if self.retired[l] == 0 and self.drift_open[None] != 0 and self.log_hash.overflow[None] == 0:
+                if self.grounded(l):
+                    self.drift_held[l] = ti.i8(1)
+                elif self.near_obstacle(l, reach):
+                    self.drift_held[l] = ti.i8(1)
         for _ in ti.static(range(PULL_PASSES)):   # double-buffered: each pass reads the last one's pulls
             for l in range(self.n_logs):
                 if self.retired[l] == 0 and self.drift_open[None] != 0 and self.log_hash.overflow[None] == 0:
@@ -263,9 +270,7 @@ class MultiRate:
         pull, from the last pass: a chain of PULL_PASSES logs is followed), each at most 2 s; and the log
         of the largest."""
         first, second, source = 0.0, 0.0, NO_PULLER
-        if self.grounded(l):
-            first, source = self.drift_frame[l].norm() + self.drift_spread[l], OBSTACLE
-        elif self.near_obstacle(l, reach):
+        if self.drift_held[l] != 0:
             first, source = self.drift_frame[l].norm() + self.drift_spread[l], OBSTACLE
         if ti.static(self.features.log_contacts):
             a0, a1 = self.log_ends(l)
@@ -308,10 +313,11 @@ class MultiRate:
         grow = (1.0 + ti.static(self.params.multirate_margin)) * horizon
         own = self.drift_frame[l].norm() + self.drift_spread[l]
         clear = True
-        if self.grounded(l):
-            clear = False
-        elif self.near_obstacle(l, ti.min(reach, grow * own)):
-            clear = False
+        if self.drift_held[l] != 0:   # on the bed, or within rho of an obstacle: within its own reach?
+            if self.grounded(l):
+                clear = False
+            elif self.near_obstacle(l, ti.min(reach, grow * own)):
+                clear = False
         if ti.static(self.features.log_contacts):
             a0, a1 = self.log_ends(l)
             home = cell_of(self.centroid[l], self.log_hash.cell_size)
