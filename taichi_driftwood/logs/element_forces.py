@@ -168,6 +168,18 @@ class ElementForces:
                 if self.alone[l] == 0 and self.substepping(l):
                     for i in range(self.first[l], self.first[l] + self.count[l]):
                         self.element_force(i, old, new, pair_once)
+        elif ti.static(self.params.multirate):   # the elements that substep this advance (compact_substepping)
+            for j in range(self.n_active[None]):
+                i = self.active[j]
+                if self.element_retired[i] != 0:   # left the reach during the advance
+                    self.clear_sums(i)
+                    self.n_obstacle_contacts[new, i] = 0
+                else:
+                    if self.relist_now[None] != 0:   # each element's full list, then its forces
+                        self.keep_springs(i)
+                        self.gather_neighbours(i)
+                        self.finish_list(i)
+                    self.element_force(i, old, new, pair_once)
         else:
             for i in range(self.n_elements):
                 if self.element_retired[i] != 0:   # left the reach: no contacts, no forces
@@ -178,14 +190,7 @@ class ElementForces:
                         self.keep_springs(i)
                         self.gather_neighbours(i)
                         self.finish_list(i)
-                    if ti.static(self.params.multirate):
-                        if self.substepping(self.log_of[i]):
-                            self.element_force(i, old, new, pair_once)
-                        else:   # drifting over this advance: nothing to touch
-                            self.clear_sums(i)
-                            self.n_obstacle_contacts[new, i] = 0
-                    else:
-                        self.element_force(i, old, new, pair_once)
+                    self.element_force(i, old, new, pair_once)
 
     @ti.func
     def clear_sums(self, i):

@@ -49,7 +49,7 @@ import taichi as ti
 
 from .contacts import cross
 from .drift import SERIES_NORM, drag_tangent, element_jacobian, inf_norm, linear_drift
-from .layout import RELIST_STALE
+from .layout import HISTORY_SLOTS, RELIST_STALE
 from .neighbours import NEIGHBOUR_CELLS, CellHash, bucket_of, cell_of
 from .obstacles import ObstacleField
 from .rigid import axis_of, rigid_velocity, wrap_angle
@@ -122,6 +122,9 @@ class MultiRate:
         self.drift_pull_from = ti.field(ti.i32, n)           # the log of the largest pull (NO_PULLER, OBSTACLE)
         self.drift_pull_next = ti.Vector.field(2, float, n)  # the pass being computed (find_pulls)
         self.drift_held = ti.field(ti.i8, n)                 # 1: on the bed, or within rho of an obstacle
+        if not self.serial:
+            self.active = ti.field(ti.i32, self.n_elements)  # the elements that substep (compact_substepping)
+            self.n_active = ti.field(ti.i32, ())
         self.drift_pull_from_next = ti.field(ti.i32, n)
         self.drift_speed = ti.field(float, ())               # s: fastest element or flow at an element [m/s]
         self.drift_reach = ti.field(float, ())               # rho: how far an element may go in the advance [m]
@@ -207,12 +210,34 @@ class MultiRate:
 
     @ti.func
     def drift_chosen(self, n_substeps):
-        """Drift the logs that stayed candidates."""
+        """Drift the logs that stayed candidates; for the parallel loop, list the elements that substep."""
         horizon = n_substeps * self.params.dt
         for l in range(self.n_logs):
             if self.drifting[l] != 0:
                 self.drift_tally[0] += 1
                 self.drift(l, horizon, self.drift_reach[None])
+        if ti.static(not self.serial):
+            self.compact_substepping()
+
+    @ti.func
+    def compact_substepping(self):
+        """The parallel loop's elements for this advance: those of the logs that substep, in any order
+        (each element's sums are gathered alone). The others' sums and obstacle contacts are cleared
+        once, as the element loop did at every step; they are not relisted, so a log stays stale while
+        it drifts and is relisted at the first step of an advance in which it substeps again."""
+        self.n_active[None] = 0
+        for l in range(self.n_logs):
+            if self.substepping(l):
+                slot = ti.atomic_add(self.n_active[None], self.count[l])
+                for c in range(self.count[l]):
+                    self.active[slot + c] = self.first[l] + c
+                if self.stale[l] != 0:
+                    ti.atomic_max(self.relist_now[None], RELIST_STALE)
+            else:
+                for k in range(self.first[l], self.first[l] + self.count[l]):
+                    self.clear_sums(k)
+                    for h in ti.static(range(HISTORY_SLOTS)):
+                        self.n_obstacle_contacts[h, k] = 0
 
     @ti.func
     def fastest_element(self, l):

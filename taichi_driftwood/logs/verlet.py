@@ -287,10 +287,15 @@ class VerletLists:
 
     @ti.func
     def clear_stale(self):
-        """After a relist: no log is stale."""
+        """After a relist: no log is stale (but, in the parallel loop with multi-rate stepping, a drifting
+        one, which was not relisted: compact_substepping)."""
         for l in range(self.n_logs):
             if self.relist_now[None] != 0:
-                self.stale[l] = ti.i8(0)
+                if ti.static(self.params.multirate and not self.serial):
+                    if self.substepping(l):
+                        self.stale[l] = ti.i8(0)
+                else:
+                    self.stale[l] = ti.i8(0)
         self.stale_elements[None] = 0
 
     @ti.func
