@@ -26,7 +26,8 @@ steps, so against a log m that substeps the clearance is the fixed frame's,
     min(2 rho, (1 + margin) (|V_l| + w_l + |V_m| + w_m + x_m) H),
 
 x_m the pull on m from logs other than l: the candidates that fail it are dropped, again until
-none is (drift_prune), and the rest *drift* over the advance. Nothing can then touch it before the advance ends, nor it
+none is (drift_prune; if candidates are still dropped after MAX_PRUNES passes, none drifts), and
+the rest *drift* over the advance. Nothing can then touch it before the advance ends, nor it
 anything: it skips the DEM steps and advances once by the exact solution of its linearised drag
 (drift.py), split where the drag's relaxation is fast, rotation included. The drag impulse of each
 element is summed into drag_impulse as in the DEM steps, and the log's momentum changes by exactly
@@ -61,6 +62,7 @@ TALLIES = ("drifting", "in_water", "closed", "beyond_reach")   # drift_tally's c
 NO_PULLER = -1           # drift_pull_from: no log pulls (or an obstacle, the bed)
 OBSTACLE = -2
 PULL_PASSES = 4          # the pulls follow chains of this many logs pressing on each other
+MAX_PRUNES = 8           # drift_prune passes; one that still drops a candidate lets no log drift
 
 
 def segment_gap_host(a0, a1, b0, b1) -> float:
@@ -207,6 +209,13 @@ class MultiRate:
                         self.drifting[l] = ti.i8(0)
                         ti.atomic_add(self.drift_dropped[None], 1)
         return self.drift_dropped[None]
+
+    @ti.func
+    def drift_none(self):
+        """The pruning did not settle within MAX_PRUNES passes (a crowd): no log drifts this advance."""
+        for l in range(self.n_logs):
+            self.drifting[l] = ti.i8(0)
+        self.drift_tally[2] += 1
 
     @ti.func
     def drift_chosen(self, n_substeps):
@@ -468,5 +477,6 @@ class MultiRate:
 
     def drift_counts(self) -> dict[str, int]:
         """Since the system was built: log-advances drifting and in the water, advances that let no
-        log drift (rho above the cap or a full hash bucket), and logs that went beyond their reach."""
+        log drift (rho above the cap, a full hash bucket, or a pruning that did not settle), and logs that
+        went beyond their reach."""
         return dict(zip(TALLIES, (int(v) for v in self.drift_tally.to_numpy())))

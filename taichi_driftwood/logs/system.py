@@ -43,7 +43,7 @@ from .element_forces import ElementForces
 from .grounding import draft_fraction, frontal_wet_fraction
 from .layout import DEEP_WATER, HISTORY_SLOTS, RECORD
 from .motion import RigidMotion
-from .multirate import MultiRate
+from .multirate import MAX_PRUNES, MultiRate
 from .neighbours import CellHash
 from .obstacles import ObstacleField, Obstacles
 from .params import SKIN_FRACTION, DemFeatures, DemParams
@@ -273,14 +273,21 @@ class LogSystem(VerletLists, ElementForces, RigidMotion, MultiRate, LogReadout):
         return self.drift_prune(n_substeps)
 
     @ti.kernel
+    def _drift_none(self):
+        self.drift_none()
+
+    @ti.kernel
     def _drift_chosen(self, n_substeps: ti.i32):
         self.drift_chosen(n_substeps)
 
     def _drift_lone_logs(self, n_substeps: int):
         """Multi-rate: the logs that reach nothing within n DEM steps drift over them (multirate.py)."""
         self._drift_candidates(n_substeps)
-        while self._drift_prune(n_substeps) > 0:
-            pass
+        for _ in range(MAX_PRUNES):
+            if self._drift_prune(n_substeps) == 0:
+                break
+        else:
+            self._drift_none()
         self._drift_chosen(n_substeps)
 
     @ti.kernel
