@@ -170,27 +170,24 @@ class ElementForces:
                         self.element_force(i, old, new, pair_once)
         elif ti.static(self.params.multirate):   # the elements that substep this advance (compact_substepping)
             for j in range(self.n_active[None]):
-                i = self.active[j]
-                if self.element_retired[i] != 0:   # left the reach during the advance
-                    self.clear_sums(i)
-                    self.n_obstacle_contacts[new, i] = 0
-                else:
-                    if self.relist_now[None] != 0:   # each element's full list, then its forces
-                        self.keep_springs(i)
-                        self.gather_neighbours(i)
-                        self.finish_list(i)
-                    self.element_force(i, old, new, pair_once)
+                self.parallel_element_step(self.active[j], old, new)
         else:
             for i in range(self.n_elements):
-                if self.element_retired[i] != 0:   # left the reach: no contacts, no forces
-                    self.clear_sums(i)
-                    self.n_obstacle_contacts[new, i] = 0
-                else:
-                    if self.relist_now[None] != 0:   # each element's full list, then its forces
-                        self.keep_springs(i)
-                        self.gather_neighbours(i)
-                        self.finish_list(i)
-                    self.element_force(i, old, new, pair_once)
+                self.parallel_element_step(i, old, new)
+
+    @ti.func
+    def parallel_element_step(self, i, old, new):
+        """Element i in the parallel loop: nothing once it has left the reach; its full list first when
+        relisting, then its forces."""
+        if self.element_retired[i] != 0:   # left the reach: no contacts, no forces
+            self.clear_sums(i)
+            self.n_obstacle_contacts[new, i] = 0
+        else:
+            if self.relist_now[None] != 0:
+                self.keep_springs(i)
+                self.gather_neighbours(i)
+                self.finish_list(i)
+            self.element_force(i, old, new, False)
 
     @ti.func
     def clear_sums(self, i):

@@ -200,10 +200,9 @@ class MultiRate:
                         for s in range(self.log_hash.bucket_size(b)):
                             m = self.log_hash.items[b, s]
                             if m != l and not stays and self.drifting[m] == 0:
-                                b0, b1 = self.log_ends(m)
                                 moves = self.drift_frame[m].norm() + self.drift_spread[m] + self.pull_but(m, l)
                                 need = ti.min(2.0 * reach, grow * (own + moves))
-                                if segment_gap(a0, a1, b0, b1) - self.log_radius[l] - self.log_radius[m] <= need:
+                                if self.capsule_gap(a0, a1, l, m) <= need:
                                     stays = True
                     if stays:
                         self.drifting[l] = ti.i8(0)
@@ -314,8 +313,7 @@ class MultiRate:
                 for s in range(self.log_hash.bucket_size(b)):
                     m = self.log_hash.items[b, s]
                     if m != l:
-                        b0, b1 = self.log_ends(m)
-                        if segment_gap(a0, a1, b0, b1) - self.log_radius[l] - self.log_radius[m] <= 2.0 * reach:
+                        if self.capsule_gap(a0, a1, l, m) <= 2.0 * reach:
                             pull = ti.min((self.drift_frame[m] - self.drift_frame[l]).norm() + self.drift_spread[m]
                                           + self.pull_but(m, l), 2.0 * self.drift_speed[None])
                             if pull > first:
@@ -331,6 +329,12 @@ class MultiRate:
     def pull_but(self, m, l):
         """x_m without log l's own pull."""
         return self.drift_pull[m][1] if self.drift_pull_from[m] == l else self.drift_pull[m][0]
+
+    @ti.func
+    def capsule_gap(self, a0, a1, l, m):
+        """The surface gap between log l's capsule (its end elements' centres a0, a1) and log m's [m]."""
+        b0, b1 = self.log_ends(m)
+        return segment_gap(a0, a1, b0, b1) - self.log_radius[l] - self.log_radius[m]
 
     @ti.func
     def log_ends(self, l):
@@ -360,11 +364,10 @@ class MultiRate:
                 for s in range(self.log_hash.bucket_size(b)):
                     m = self.log_hash.items[b, s]
                     if m != l and clear:
-                        b0, b1 = self.log_ends(m)
                         closing = (self.drift_frame[l] - self.drift_frame[m]).norm() + self.drift_spread[l] \
                             + self.drift_spread[m]
                         need = ti.min(2.0 * reach, ti.max(ti.static(self.skin), grow * closing))
-                        if segment_gap(a0, a1, b0, b1) - self.log_radius[l] - self.log_radius[m] <= need:
+                        if self.capsule_gap(a0, a1, l, m) <= need:
                             clear = False
         return clear
 
